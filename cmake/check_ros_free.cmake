@@ -1,0 +1,17 @@
+# Fails if any file under DIRS (a |-separated list) includes a ROS header or uses the ros:: namespace.
+# Usage: cmake "-DDIRS=dir1|dir2" -P check_ros_free.cmake
+string(REPLACE "|" ";" DIRS "${DIRS}")
+set(_bad "")
+foreach(dir ${DIRS})
+  file(GLOB_RECURSE _files ${dir}/*.h ${dir}/*.hpp ${dir}/*.cpp ${dir}/*.cc)
+  foreach(f ${_files})
+    file(STRINGS ${f} _lines REGEX "#[ \t]*include[ \t]*[<\"](ros|roscpp|tf2_ros|tf2_geometry_msgs|std_msgs|geometry_msgs|sensor_msgs|visualization_msgs|diagnostic_msgs|diagnostic_updater|interactive_markers|rosbag|urdf|continuum_avoidance/ros|continuum_avoidance/[A-Z][A-Za-z]*\\.h)[/\"]|ros::")
+    foreach(l ${_lines})
+      list(APPEND _bad "${f}: ${l}")
+    endforeach()
+  endforeach()
+endforeach()
+if(_bad)
+  string(REPLACE ";" "\n  " _msg "${_bad}")
+  message(FATAL_ERROR "The core library must stay ROS-free; found:\n  ${_msg}")
+endif()

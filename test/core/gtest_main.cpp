@@ -1,0 +1,7 @@
+// The main() of every core gtest (catkin on Debian links gtest without gtest_main).
+#include <gtest/gtest.h>
+
+int main(int argc, char** argv) {
+  ::testing::InitGoogleTest(&argc, argv);
+  return RUN_ALL_TESTS();
+}
