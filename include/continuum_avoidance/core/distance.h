@@ -1,0 +1,87 @@
+#pragma once
+/// \file distance.h
+/// \brief Signed distance between the bent robot body and convex obstacles (the paper's Section III-A), with its
+/// gradient with respect to the configuration, and a bounding-sphere broad phase.
+///
+/// The body (the exact tube of disks perpendicular to the backbone) is covered per segment by k convex pieces that
+/// each contain their part of the tube (body_cover.h says how). Distances are GJK on libccd conventions between a
+/// piece and an obstacle part; overlapping pairs get a negative distance (penetration depth) from libccd's MPR/GJK
+/// penetration. Every reported distance is a lower bound of the exact tube's distance up to 1e-6 m, finite, never
+/// NaN; a result that cannot be trusted is reported as a collision.
+///
+/// This is a CONTRACT used by the tracker (tracker.h); the semantics below are what it relies on.
+
+#include <Eigen/Core>
+#include <memory>
+#include <vector>
+
+#include "continuum_avoidance/core/kinematics.h"
+#include "continuum_avoidance/core/obstacle.h"
+
+namespace continuum_avoidance {
+
+/// \brief Options of the distance queries.
+struct DistanceOptions {
+  int pieces_per_segment = 8;      ///< convex pieces per segment (k); default chosen from bench_distance
+  double broad_phase_cutoff = 0.1; ///< [m] pairs whose bounding spheres are farther apart than this are culled
+  int max_iterations = 64;         ///< GJK iteration cap
+  double tolerance = 1e-9;         ///< [m] GJK convergence tolerance on the distance
+};
+
+/// \brief One (body piece, obstacle part) pair.
+struct PairDistance {
+  int piece = -1;     ///< piece index over the whole body (segment-major)
+  int segment = -1;   ///< segment of the piece
+  int obstacle = -1;  ///< obstacle index in the list given
+  int part = -1;      ///< part index within the obstacle
+  bool culled = false;  ///< broad phase: distance is only the bounding-sphere lower bound, no witness points
+  bool trusted = true;  ///< false if GJK/EPA did not converge: then distance <= 0 (reported as in collision)
+  double distance = 0.0;  ///< [m] signed: > 0 separation, < 0 penetration depth
+  Eigen::Vector3d point_on_body = Eigen::Vector3d::Zero();      ///< [m] world, witness on the piece
+  Eigen::Vector3d point_on_obstacle = Eigen::Vector3d::Zero();  ///< [m] world, witness on the obstacle part
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();  ///< unit, from the body toward the obstacle (both cases)
+  Eigen::VectorXd gradient;  ///< d distance / d configuration (size 2n, in the chart requested), if requested
+  double ddt = 0.0;          ///< [m/s] d distance / d t from the obstacle's velocity, if gradients were requested
+};
+
+/// \brief All pairs of one query, and the closest one.
+struct DistanceResult {
+  std::vector<PairDistance> pairs;  ///< one per (piece, obstacle, part), culled ones included
+  double min_distance = 0.0;        ///< [m] minimum over all pairs (culled pairs contribute their lower bound)
+  int min_pair = -1;                ///< index into pairs of the minimum, -1 if there are no obstacles
+};
+
+/// \brief The full-body distance query. Owns the body cover and every buffer; no allocation per query once the
+/// number of pairs has been seen once.
+class DistanceEvaluator {
+ public:
+  DistanceEvaluator(const RobotModel& model, const DistanceOptions& options = DistanceOptions());
+
+  const DistanceOptions& options() const { return options_; }
+  /// \brief Total number of body pieces (n * k).
+  int numPieces() const;
+
+  /// \brief Rebuilds the body pieces for the configuration in `data` (after forwardKinematics*(); derivatives are
+  /// needed if gradients will be requested).
+  void setConfiguration(const RobotModel& model, const KinematicsData& data);
+
+  /// \brief Bounding sphere (world) of piece i for the current configuration.
+  void pieceBoundingSphere(int piece, Eigen::Vector3d& center, double& radius) const;
+
+  /// \brief Exact narrow-phase signed distance of one pair at time t [s] (no culling). With `gradient`, also fills
+  /// out.gradient (d/dq in `chart`) and out.ddt. `data` must be the KinematicsData given to setConfiguration().
+  void pairDistance(const RobotModel& model, KinematicsData& data, int piece, const std::vector<Obstacle>& obstacles,
+                    int obstacle, int part, double t, bool gradient, Chart chart, PairDistance& out) const;
+
+  /// \brief Every pair, with the broad phase: pairs whose bounding-sphere gap exceeds broad_phase_cutoff are culled
+  /// (distance = that gap, a lower bound). Fills `out`.
+  void allPairs(const RobotModel& model, KinematicsData& data, const std::vector<Obstacle>& obstacles, double t,
+                bool gradients, Chart chart, DistanceResult& out) const;
+
+ private:
+  struct Impl;
+  DistanceOptions options_;
+  std::shared_ptr<Impl> impl_;
+};
+
+}  // namespace continuum_avoidance
