@@ -4,6 +4,7 @@
 /// configuration and the trajectory (one target per control step).
 
 #include <Eigen/Core>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -18,7 +19,7 @@ struct Scenario {
   std::string name;
   std::string source;            ///< file it was loaded from
   std::string robot_file;        ///< resolved robot file
-  RobotModel robot;
+  std::shared_ptr<const RobotModel> robot;  ///< the robot (shared: trackers keep a reference to it)
   TrackerOptions tracker;        ///< dt, safety_margin, limits from the file
   Eigen::VectorXd initial_configuration;  ///< [theta_1, phi_1, ...]
   std::string trajectory_type;   ///< circle | heart | waypoints | region

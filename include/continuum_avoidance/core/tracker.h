@@ -67,6 +67,7 @@ struct Region {
 /// \brief The tracker: holds the model, the options, the current configuration and every buffer.
 class Tracker {
  public:
+  /// \brief `model` must outlive the tracker. Throws std::invalid_argument on invalid options.
   Tracker(const RobotModel& model, const TrackerOptions& options);
   ~Tracker();
 
