@@ -12,6 +12,7 @@
 
 #include "continuum_avoidance/core/distance.h"
 #include "continuum_avoidance/core/kinematics.h"
+#include "continuum_avoidance/core/nlp_solver.h"
 #include "continuum_avoidance/core/obstacle.h"
 
 namespace continuum_avoidance {
@@ -41,7 +42,14 @@ struct TrackerOptions {
   int max_evaluations = 100;        ///< NLopt maxeval per step
   double max_time = 0.002;          ///< [s] NLopt maxtime per step
   double tendon_stroke = 0.0;       ///< [m] |delta_l| bound per tendon; 0 disables the constraint
+  double candidate_cutoff = 0.03;   ///< [m] pairs farther than this (beyond the margin) at the start of a step are
+                                    ///< left out of the NLP; the post-check of all pairs adds any that is violated
+  int max_resolves = 2;             ///< re-solves with added pairs after a post-check found a left-out pair violated
+  bool finite_difference_gradients = false;  ///< forward-difference gradients (as the paper); for comparison only
   DistanceOptions distance;         ///< body cover and broad phase
+
+  /// \brief Throws std::invalid_argument naming every invalid field (non-finite, non-positive, ...).
+  void validate() const;
 };
 
 /// \brief Result of one step.
@@ -76,12 +84,17 @@ class Tracker {
   /// \brief The current configuration [theta_1, phi_1, ...].
   const Eigen::VectorXd& configuration() const;
 
-  /// \brief One control step toward `target` [m, world] with obstacles at time t [s] (the step ends at t + dt).
+  /// \brief One control step toward `target` [m, world]. `t` [s] is the time at which the returned configuration is
+  /// in place (the end of the step): obstacles are evaluated at t, and a moving obstacle's margin grows by |v(t)| dt
+  /// to cover its motion during the step.
   StepResult step(const Eigen::Vector3d& target, const std::vector<Obstacle>& obstacles, double t);
   /// \brief One control step in region mode: keep the tip in `region` with the least change.
   StepResult stepRegion(const Region& region, const std::vector<Obstacle>& obstacles, double t);
 
   const TrackerOptions& options() const;
+
+  /// \brief Replaces the NLP solver (default: NLopt LD_SLSQP). For tests that make the solver fail.
+  void setSolver(std::shared_ptr<NlpSolver> solver);
 
  private:
   struct Impl;

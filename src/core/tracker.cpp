@@ -1,0 +1,712 @@
+#include "continuum_avoidance/core/tracker.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+#include "continuum_avoidance/core/tendon_map.h"
+
+namespace continuum_avoidance {
+
+const char* trackStatusName(TrackStatus s) {
+  switch (s) {
+    case TrackStatus::TRACKING: return "TRACKING";
+    case TrackStatus::BLOCKED: return "BLOCKED";
+    case TrackStatus::UNREACHABLE: return "UNREACHABLE";
+    case TrackStatus::LIMITED: return "LIMITED";
+    case TrackStatus::RECOVERING: return "RECOVERING";
+    case TrackStatus::HOLD: return "HOLD";
+    case TrackStatus::INVALID_INPUT: return "INVALID_INPUT";
+  }
+  return "UNKNOWN";
+}
+
+void TrackerOptions::validate() const {
+  std::vector<std::string> bad;
+  auto pos = [&](double v, const char* name) {
+    if (!std::isfinite(v) || v <= 0.0) bad.push_back(std::string(name) + " must be > 0 (got " + std::to_string(v) + ")");
+  };
+  auto nonneg = [&](double v, const char* name) {
+    if (!std::isfinite(v) || v < 0.0) bad.push_back(std::string(name) + " must be >= 0 (got " + std::to_string(v) + ")");
+  };
+  pos(dt, "dt");
+  nonneg(safety_margin, "safety_margin");
+  pos(max_step, "max_step");
+  pos(max_tip_speed, "max_tip_speed");
+  pos(tracking_tolerance, "tracking_tolerance");
+  nonneg(regularization, "regularization");
+  pos(max_time, "max_time");
+  nonneg(tendon_stroke, "tendon_stroke");
+  nonneg(candidate_cutoff, "candidate_cutoff");
+  if (max_evaluations < 1) bad.push_back("max_evaluations must be >= 1");
+  if (max_resolves < 0) bad.push_back("max_resolves must be >= 0");
+  if (distance.pieces_per_segment < 1) bad.push_back("distance.pieces_per_segment must be >= 1");
+  if (!bad.empty()) {
+    std::string msg = "invalid tracker options:";
+    for (const auto& b : bad) msg += "\n  " + b;
+    throw std::invalid_argument(msg);
+  }
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+/// Length scale of the NLP [m]: objective and clearance constraints are expressed in units of it, so that the
+/// solver's tolerances and quasi-Newton model see numbers of order one.
+constexpr double kScale = 0.01;
+/// Extra clearance [m] the NLP asks for beyond the margin, so that a solution at the solver's feasibility
+/// tolerance still passes the post-check, which uses the margin itself.
+constexpr double kMarginBuffer = 2e-6;
+/// Tolerance [m] by which a pair that starts inside its (grown) margin may end below its start distance.
+constexpr double kSoftTol = 1e-8;
+/// Weight of the distance-to-region penalty in region mode (relative to the tip-change term).
+constexpr double kRegionWeight = 1e4;
+/// Weight of the clearance deficit (pairs starting inside their grown margin) relative to the task objective.
+constexpr double kRecoveryWeight = 100.0;
+/// Region mode: weight of the configuration change, in scaled units per rad^2.
+constexpr double kRegionConfigWeight = 1e-2;
+
+/// Cheap per-step validation of obstacles (the full one runs when they are parsed or received).
+std::string quickObstacleCheck(const std::vector<Obstacle>& obstacles, double t) {
+  for (const Obstacle& o : obstacles) {
+    if (o.parts.empty()) return "obstacle '" + o.name + "' has no parts";
+    const Frame F = o.poseAt(t);
+    if (!F.p.allFinite() || !F.R.allFinite()) return "obstacle '" + o.name + "' has a non-finite pose at t";
+    if (!o.velocityAt(t).allFinite()) return "obstacle '" + o.name + "' has a non-finite velocity";
+    for (const ConvexPart& p : o.parts) {
+      bool ok = std::isfinite(p.bounding_radius) && p.bounding_radius > 0.0 && p.pose.p.allFinite() && p.pose.R.allFinite();
+      switch (p.type) {
+        case ShapeType::Sphere: ok = ok && std::isfinite(p.radius) && p.radius > 0; break;
+        case ShapeType::Box: ok = ok && p.size.allFinite() && (p.size.array() > 0).all(); break;
+        case ShapeType::Cylinder:
+        case ShapeType::Capsule:
+          ok = ok && std::isfinite(p.radius) && p.radius > 0 && std::isfinite(p.height) && p.height > 0;
+          break;
+        case ShapeType::Convex:
+          ok = ok && p.vertices.size() >= 4;
+          for (const auto& v : p.vertices) ok = ok && v.allFinite();
+          break;
+      }
+      if (!ok) return "obstacle '" + o.name + "' has an invalid part (non-finite or non-positive size)";
+    }
+  }
+  return "";
+}
+
+/// Squared distance from p to an axis-aligned box and its gradient direction (p - closest point).
+double boxDistance(const Region& r, const Eigen::Vector3d& p, Eigen::Vector3d& diff) {
+  const Eigen::Vector3d lo = r.center - 0.5 * r.size, hi = r.center + 0.5 * r.size;
+  diff = p - p.cwiseMax(lo).cwiseMin(hi);
+  return diff.norm();
+}
+
+}  // namespace
+
+struct Tracker::Impl {
+  /// One clearance constraint of the NLP: a (body piece, obstacle part) pair and its required clearance.
+  ///
+  /// A pair that starts with at least its grown margin (safety margin + |v| dt) must keep it. A pair that starts
+  /// below (an obstacle moved toward the body) may not get worse than at the start, and its deficit is pushed out
+  /// by the objective; below the plain safety margin the step is a recovery.
+  struct Candidate {
+    int piece, obstacle, part;
+    double required;  ///< [m] distance the NLP requires of the pair
+    bool deficit;     ///< starts inside its grown margin: pushed out by the objective
+    double margin;    ///< [m] grown margin of its obstacle
+  };
+
+  const RobotModel& model;
+  TrackerOptions opt;
+  KinematicsData data;
+  DistanceEvaluator dist;
+  TendonMap tendons;
+  std::shared_ptr<NlpSolver> solver;
+  int nx;
+
+  Eigen::VectorXd q, x_prev;  // current configuration (theta, phi) and its (u, v)
+
+  // Per-step problem state.
+  enum class Mode { Point, Region };
+  Mode mode = Mode::Point;
+  const std::vector<Obstacle>* obstacles = nullptr;
+  double t = 0.0;
+  Eigen::Vector3d target = Eigen::Vector3d::Zero();
+  Eigen::Vector3d aim = Eigen::Vector3d::Zero();  // target clipped to the tip-speed ball (what the objective uses)
+  bool clipped = false;
+  Region region;
+  Eigen::Vector3d tip_prev = Eigen::Vector3d::Zero();
+  std::vector<Candidate> cands;
+  std::vector<double> obstacle_margin;  // per obstacle: margin + |v| dt
+  NlpProblem problem;
+  int n_joint = 0, n_stroke = 0;
+
+  // Evaluation cache (shared by the objective and constraint callbacks at the same x).
+  std::vector<double> cache_x;
+  bool cache_valid = false, cache_grad = false;
+  Eigen::Vector3d tip = Eigen::Vector3d::Zero();
+  Eigen::Matrix<double, 3, Eigen::Dynamic> J;
+  Eigen::VectorXd d;      // candidate distances
+  Eigen::MatrixXd dgrad;  // candidate distance gradients (rows)
+  PairDistance pd;
+  int evaluations = 0;
+
+  // Best feasible iterate seen by the constraint callback.
+  std::vector<double> best_x;
+  double best_f = HUGE_VAL;
+  bool have_best = false;
+
+  // Scratch.
+  DistanceResult all;
+  std::vector<double> cvals;
+  Eigen::VectorXd xe, uvq, gbuf;
+  bool any_deficit = false;
+
+  Impl(const RobotModel& m, const TrackerOptions& o)
+      : model(m), opt(o), data(m), dist(m, o.distance), tendons(m), solver(makeSlsqpSolver()), nx(m.numJoints()) {
+    opt.validate();
+    q = Eigen::VectorXd::Zero(nx);
+    x_prev = Eigen::VectorXd::Zero(nx);
+    J.resize(3, nx);
+    cache_x.assign(nx, 0.0);
+    xe.resize(nx);
+    uvq.resize(nx);
+    gbuf.resize(nx);
+    pd.gradient.resize(nx);
+  }
+
+  // ----------------------------------------------------------------------------------------------------------------
+  // Evaluation
+  // ----------------------------------------------------------------------------------------------------------------
+
+  /// FK, tip, and the candidate distances at x (values only), into tip / d.
+  void evaluateValues(const double* x) {
+    Eigen::Map<const Eigen::VectorXd> xv(x, nx);
+    forwardKinematicsUV(model, data, xv, false);
+    tip = data.tip().p;
+    dist.setConfiguration(model, data);
+    for (size_t i = 0; i < cands.size(); ++i) {
+      const Candidate& c = cands[i];
+      dist.pairDistance(model, data, c.piece, *obstacles, c.obstacle, c.part, t, false, Chart::UV, pd);
+      d[i] = pd.distance;
+    }
+  }
+
+  void evaluate(const double* x, bool need_grad) {
+    if (cache_valid && (cache_grad || !need_grad) && std::memcmp(x, cache_x.data(), sizeof(double) * nx) == 0) return;
+    ++evaluations;
+    std::memcpy(cache_x.data(), x, sizeof(double) * nx);
+    cache_valid = true;
+    cache_grad = need_grad;
+    const int nc = static_cast<int>(cands.size());
+    if (!need_grad) {
+      evaluateValues(x);
+      return;
+    }
+    if (opt.finite_difference_gradients) {
+      // Forward differences of the tip and of every candidate distance (2n + 1 evaluations).
+      const double h = 1e-7;
+      evaluateValues(x);
+      const Eigen::Vector3d tip0 = tip;
+      const Eigen::VectorXd d0 = d.head(nc);
+      std::memcpy(xe.data(), x, sizeof(double) * nx);
+      for (int j = 0; j < nx; ++j) {
+        xe[j] += h;
+        evaluateValues(xe.data());
+        J.col(j) = (tip - tip0) / h;
+        for (int i = 0; i < nc; ++i) dgrad(i, j) = (d[i] - d0[i]) / h;
+        xe[j] = x[j];
+      }
+      tip = tip0;
+      d.head(nc) = d0;
+      return;
+    }
+    Eigen::Map<const Eigen::VectorXd> xv(x, nx);
+    forwardKinematicsUV(model, data, xv, true);
+    tip = data.tip().p;
+    tipJacobian(model, data, Chart::UV, &J, nullptr);
+    dist.setConfiguration(model, data);
+    for (int i = 0; i < nc; ++i) {
+      const Candidate& c = cands[i];
+      dist.pairDistance(model, data, c.piece, *obstacles, c.obstacle, c.part, t, true, Chart::UV, pd);
+      d[i] = pd.distance;
+      dgrad.row(i) = pd.gradient.transpose();
+    }
+  }
+
+  /// Objective at the cached evaluation; gradient into grad if non-null.
+  double objectiveFromCache(const double* x, double* grad) {
+    Eigen::Map<const Eigen::VectorXd> xv(x, nx);
+    const double inv_s2 = 1.0 / (kScale * kScale);
+    double f = 0.0;
+    if (mode == Mode::Region) {
+      const Eigen::Vector3d dp = tip - tip_prev;
+      Eigen::Vector3d diff;
+      const double dr = boxDistance(region, tip, diff);
+      f = 0.5 * kRegionConfigWeight * (xv - x_prev).squaredNorm() + 0.5 * inv_s2 * dp.squaredNorm() +
+          0.5 * kRegionWeight * inv_s2 * dr * dr;
+      if (grad) gbuf.noalias() = kRegionConfigWeight * (xv - x_prev) + inv_s2 * J.transpose() * (dp + kRegionWeight * diff);
+    } else {
+      const Eigen::Vector3d e = tip - aim;
+      const double w = opt.regularization * inv_s2;
+      f = 0.5 * inv_s2 * e.squaredNorm() + 0.5 * w * (xv - x_prev).squaredNorm();
+      if (grad) gbuf.noalias() = inv_s2 * J.transpose() * e + w * (xv - x_prev);
+    }
+    if (any_deficit) {
+      // Clearance first: the deficit of every pair that started inside its grown margin dominates the task.
+      f *= 1.0 / kRecoveryWeight;
+      if (grad) gbuf *= 1.0 / kRecoveryWeight;
+      for (size_t i = 0; i < cands.size(); ++i) {
+        if (!cands[i].deficit) continue;
+        const double def = cands[i].margin + kMarginBuffer - d[i];
+        if (def <= 0.0) continue;
+        f += 0.5 * inv_s2 * def * def;
+        if (grad) gbuf.noalias() -= inv_s2 * def * dgrad.row(i).transpose();
+      }
+    }
+    if (grad) Eigen::Map<Eigen::VectorXd>(grad, nx) = gbuf;
+    return f;
+  }
+
+  /// Constraint values (scaled) at the cached evaluation; Jacobian rows into grad if non-null.
+  void constraintsFromCache(const double* x, double* c, double* grad) {
+    const int nc = static_cast<int>(cands.size());
+    const int n = model.numSegments();
+    Eigen::Map<const Eigen::VectorXd> xv(x, nx);
+    if (grad) std::fill(grad, grad + static_cast<size_t>(problem.m) * nx, 0.0);
+    int row = 0;
+    for (int i = 0; i < nc; ++i, ++row) {
+      c[row] = (cands[i].required - d[i]) / kScale;
+      if (grad)
+        for (int j = 0; j < nx; ++j) grad[row * nx + j] = -dgrad(i, j) / kScale;
+    }
+    for (int k = 0; k < n; ++k, ++row) {
+      const double u = x[2 * k], v = x[2 * k + 1], tm = model.segment(k).theta_max;
+      c[row] = u * u + v * v - tm * tm;
+      if (grad) {
+        grad[row * nx + 2 * k] = 2 * u;
+        grad[row * nx + 2 * k + 1] = 2 * v;
+      }
+    }
+    {
+      const Eigen::Vector3d dp = tip - tip_prev;
+      const double lim = opt.max_tip_speed * opt.dt;
+      c[row] = (dp.squaredNorm() - lim * lim) / (kScale * kScale);
+      if (grad) {
+        gbuf.noalias() = 2.0 / (kScale * kScale) * (J.transpose() * dp);
+        for (int j = 0; j < nx; ++j) grad[row * nx + j] = gbuf[j];
+      }
+      ++row;
+    }
+    if (n_stroke > 0) {
+      const Eigen::MatrixXd& A = tendons.uvMatrix();
+      for (int i = 0; i < tendons.numTendons(); ++i) {
+        const double l = A.row(i).dot(xv);
+        c[row] = (l - opt.tendon_stroke) / kScale;
+        c[row + 1] = (-l - opt.tendon_stroke) / kScale;
+        if (grad)
+          for (int j = 0; j < nx; ++j) {
+            grad[row * nx + j] = A(i, j) / kScale;
+            grad[(row + 1) * nx + j] = -A(i, j) / kScale;
+          }
+        row += 2;
+      }
+    }
+  }
+
+  // ----------------------------------------------------------------------------------------------------------------
+  // The step
+  // ----------------------------------------------------------------------------------------------------------------
+
+  /// Builds the NLP for the current candidates and mode.
+  void buildProblem() {
+    const int n = model.numSegments();
+    const int nc = static_cast<int>(cands.size());
+    n_joint = n;
+    n_stroke = opt.tendon_stroke > 0.0 ? 2 * tendons.numTendons() : 0;
+    problem.n = nx;
+    problem.m = nc + n_joint + 1 + n_stroke;
+    problem.lower.resize(nx);
+    problem.upper.resize(nx);
+    for (int k = 0; k < n; ++k)
+      for (int c = 0; c < 2; ++c) {
+        const int j = 2 * k + c;
+        const double tm = model.segment(k).theta_max;
+        problem.lower[j] = std::max(x_prev[j] - opt.max_step, -tm);
+        problem.upper[j] = std::min(x_prev[j] + opt.max_step, tm);
+      }
+    problem.constraint_tol.assign(problem.m, 1e-9);
+    problem.max_evaluations = opt.max_evaluations;
+    problem.max_time = opt.max_time;
+    problem.xtol_abs = 1e-9;
+    problem.ftol_rel = 1e-14;
+    problem.ftol_abs = 1e-14;
+    d.resize(nc);
+    dgrad.resize(nc, nx);
+    cvals.resize(problem.m);
+    cache_valid = false;
+    problem.objective = [this](const double* x, double* grad) {
+      evaluate(x, grad != nullptr);
+      return objectiveFromCache(x, grad);
+    };
+    problem.constraints = [this](const double* x, double* c, double* grad) {
+      evaluate(x, grad != nullptr);
+      constraintsFromCache(x, c, grad);
+      // Track the best feasible iterate (the solver's last word is not trusted blindly).
+      double viol = -HUGE_VAL;
+      for (int i = 0; i < problem.m; ++i) viol = std::max(viol, c[i]);
+      bool in_bounds = true;
+      for (int j = 0; j < nx; ++j) in_bounds = in_bounds && x[j] >= problem.lower[j] && x[j] <= problem.upper[j];
+      if (viol <= 0.0 && in_bounds) {
+        const double f = objectiveFromCache(x, nullptr);
+        if (f < best_f) {
+          best_f = f;
+          best_x.assign(x, x + nx);
+          have_best = true;
+        }
+      }
+    };
+  }
+
+  /// Distance [m] the post-check requires of pair i, from its start distance and its obstacle's grown margin.
+  double requiredForPair(double start_d, double margin) const {
+    if (start_d >= margin) return margin;
+    if (start_d >= opt.safety_margin) return std::max(opt.safety_margin, start_d - kSoftTol);
+    return start_d - kSoftTol;  // recovery: no pair may get worse
+  }
+
+  /// Candidate for pair i of `all` (computed at x_prev).
+  Candidate makeCandidate(const PairDistance& p, double start_d) const {
+    const double margin = obstacle_margin[p.obstacle];
+    Candidate c{p.piece, p.obstacle, p.part, margin + kMarginBuffer, false, margin};
+    if (start_d < margin + kMarginBuffer) {
+      c.deficit = true;
+      c.required = requiredForPair(start_d, margin) + 0.5 * kSoftTol;
+    }
+    return c;
+  }
+
+  /// Selects the candidate pairs at x_prev from `all` (computed at x_prev).
+  void selectCandidates(const std::vector<double>& start_distance) {
+    cands.clear();
+    any_deficit = false;
+    for (size_t i = 0; i < all.pairs.size(); ++i) {
+      const PairDistance& p = all.pairs[i];
+      if (start_distance[i] - obstacle_margin[p.obstacle] > opt.candidate_cutoff) continue;
+      cands.push_back(makeCandidate(p, start_distance[i]));
+      any_deficit = any_deficit || cands.back().deficit;
+    }
+  }
+
+  struct Check {
+    bool ok = false;
+    std::string why;
+    double min_clearance = HUGE_VAL;
+    int closest = -1;
+    std::vector<int> missing;  // indices into `all.pairs` of violated pairs that are not candidates
+  };
+
+  /// Independent post-check of a configuration: finite, bounds, limits, tip speed, stroke, and the clearance of
+  /// every pair recomputed (all pairs, broad phase included) against requiredForPair().
+  Check postCheck(const std::vector<double>& x, const std::vector<double>& start_distance,
+                  const std::vector<char>& start_untrusted) {
+    Check ck;
+    for (int j = 0; j < nx; ++j)
+      if (!std::isfinite(x[j])) {
+        ck.why = "solver returned a non-finite configuration";
+        return ck;
+      }
+    const double eps = 1e-9;
+    for (int j = 0; j < nx; ++j)
+      if (x[j] < problem.lower[j] - eps || x[j] > problem.upper[j] + eps) {
+        ck.why = "step bound violated";
+        return ck;
+      }
+    for (int k = 0; k < model.numSegments(); ++k)
+      if (std::hypot(x[2 * k], x[2 * k + 1]) > model.segment(k).theta_max + eps) {
+        ck.why = "bending limit of segment " + std::to_string(k + 1) + " violated";
+        return ck;
+      }
+    Eigen::Map<const Eigen::VectorXd> xv(x.data(), nx);
+    forwardKinematicsUV(model, data, xv, false);
+    cache_valid = false;
+    const Eigen::Vector3d p = data.tip().p;
+    if ((p - tip_prev).norm() > opt.max_tip_speed * opt.dt * (1.0 + 1e-6) + 1e-9) {
+      ck.why = "tip speed limit violated";
+      return ck;
+    }
+    if (opt.tendon_stroke > 0.0) {
+      const Eigen::VectorXd l = tendons.uvMatrix() * xv;
+      if (l.cwiseAbs().maxCoeff() > opt.tendon_stroke + 1e-9) {
+        ck.why = "tendon stroke limit violated";
+        return ck;
+      }
+    }
+    dist.setConfiguration(model, data);
+    dist.allPairs(model, data, *obstacles, t, false, Chart::UV, all);
+    bool clear = true;
+    for (size_t i = 0; i < all.pairs.size(); ++i) {
+      const PairDistance& pr = all.pairs[i];
+      if (pr.distance < ck.min_clearance) ck.min_clearance = pr.distance, ck.closest = pr.obstacle;
+      const double required = requiredForPair(start_distance[i], obstacle_margin[pr.obstacle]);
+      const bool ok = pr.distance >= required && (pr.trusted || start_untrusted[i]);
+      if (!ok) {
+        clear = false;
+        bool is_cand = false;
+        for (const Candidate& c : cands)
+          is_cand = is_cand || (c.piece == pr.piece && c.obstacle == pr.obstacle && c.part == pr.part);
+        if (!is_cand) ck.missing.push_back(static_cast<int>(i));
+      }
+    }
+    if (!clear) {
+      ck.why = "clearance below the safety margin";
+      return ck;
+    }
+    ck.ok = true;
+    return ck;
+  }
+
+  StepResult finish(StepResult& r, const Clock::time_point& t0) {
+    r.solve_time_us = std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
+    r.evaluations = evaluations;
+    return r;
+  }
+
+  StepResult stepImpl(const std::vector<Obstacle>& obs, double time) {
+    const Clock::time_point t0 = Clock::now();
+    StepResult r;
+    r.q = q;
+    evaluations = 0;
+    obstacles = &obs;
+    t = time;
+    // Inputs.
+    if (!std::isfinite(time)) {
+      r.status = TrackStatus::INVALID_INPUT;
+      r.message = "non-finite time";
+    } else if (mode != Mode::Region && !target.allFinite()) {
+      r.status = TrackStatus::INVALID_INPUT;
+      r.message = "target is not finite";
+    } else if (mode == Mode::Region &&
+               (!region.center.allFinite() || !region.size.allFinite() || (region.size.array() <= 0).any())) {
+      r.status = TrackStatus::INVALID_INPUT;
+      r.message = "region must have a finite centre and positive finite size";
+    } else {
+      const std::string bad = quickObstacleCheck(obs, time);
+      if (!bad.empty()) {
+        r.status = TrackStatus::INVALID_INPUT;
+        r.message = bad;
+      }
+    }
+    forwardKinematicsUV(model, data, x_prev, false);
+    tip_prev = data.tip().p;
+    r.tip = tip_prev;
+    if (r.status == TrackStatus::INVALID_INPUT) {
+      r.error = mode == Mode::Region ? 0.0 : (target.allFinite() ? (tip_prev - target).norm() : HUGE_VAL);
+      r.min_clearance = HUGE_VAL;
+      return finish(r, t0);
+    }
+
+    // A target beyond the tip-speed limit is approached along the straight line: the objective aims at the point
+    // max_tip_speed * dt toward it (the speed constraint stays), which keeps the NLP well conditioned.
+    aim = target;
+    clipped = false;
+    if (mode == Mode::Point) {
+      const double reach = 0.999 * opt.max_tip_speed * opt.dt;
+      const Eigen::Vector3d to = target - tip_prev;
+      if (to.norm() > reach) {
+        aim = tip_prev + to * (reach / to.norm());
+        clipped = true;
+      }
+    }
+
+    // Start: every pair at the previous configuration, obstacles at t.
+    obstacle_margin.resize(obs.size());
+    for (size_t o = 0; o < obs.size(); ++o)
+      obstacle_margin[o] = opt.safety_margin + obs[o].velocityAt(time).norm() * opt.dt;
+    dist.setConfiguration(model, data);
+    dist.allPairs(model, data, obs, time, false, Chart::UV, all);
+    std::vector<double> start_distance(all.pairs.size());
+    std::vector<char> start_untrusted(all.pairs.size());
+    double start_min = HUGE_VAL;
+    for (size_t i = 0; i < all.pairs.size(); ++i) {
+      start_distance[i] = all.pairs[i].distance;
+      start_untrusted[i] = !all.pairs[i].trusted;
+      start_min = std::min(start_min, all.pairs[i].distance);
+    }
+    const bool recovery = start_min < opt.safety_margin;
+    selectCandidates(start_distance);
+
+    // Solve, post-check, and re-solve with left-out pairs that the post-check found violated.
+    std::vector<double> x(x_prev.data(), x_prev.data() + nx), x_acc;
+    have_best = false;
+    best_f = HUGE_VAL;
+    NlpCode code = NlpCode::FAILURE;
+    bool accepted = false;
+    std::string why;
+    Check ck;
+    for (int attempt = 0; attempt <= opt.max_resolves && !accepted; ++attempt) {
+      buildProblem();
+      std::vector<double> xs = attempt == 0 || !have_best ? std::vector<double>(x_prev.data(), x_prev.data() + nx) : best_x;
+      have_best = false;
+      best_f = HUGE_VAL;
+      double f = 0.0;
+      try {
+        code = solver->solve(problem, xs, f);
+      } catch (const std::exception& e) {
+        code = NlpCode::FAILURE;
+        why = std::string("solver threw: ") + e.what();
+      } catch (...) {
+        code = NlpCode::FAILURE;
+        why = "solver threw an unknown exception";
+      }
+      ck = postCheck(xs, start_distance, start_untrusted);
+      if (ck.ok) {
+        x_acc = xs;
+        accepted = true;
+        break;
+      }
+      why = ck.why + (why.empty() ? "" : "; " + why);
+      // The solver's answer failed: try the best feasible iterate it visited.
+      if (have_best) {
+        const std::vector<double> xb = best_x;
+        Check cb = postCheck(xb, start_distance, start_untrusted);
+        if (cb.ok) {
+          x_acc = xb;
+          ck = cb;
+          accepted = true;
+          why = "solver result rejected (" + why + "): best feasible iterate used";
+          break;
+        }
+        if (!cb.missing.empty()) ck.missing.insert(ck.missing.end(), cb.missing.begin(), cb.missing.end());
+      }
+      if (ck.missing.empty()) break;  // nothing to add: re-solving would not change the problem
+      for (int i : ck.missing) {
+        const PairDistance& pr = all.pairs[i];
+        bool dup = false;
+        for (const Candidate& c : cands) dup = dup || (c.piece == pr.piece && c.obstacle == pr.obstacle && c.part == pr.part);
+        if (dup) continue;
+        cands.push_back(makeCandidate(pr, start_distance[i]));
+        any_deficit = any_deficit || cands.back().deficit;
+      }
+    }
+    r.nlopt_result = static_cast<int>(code);
+    const Mode task_mode = mode;
+
+    if (!accepted) {
+      // Hold the previous configuration; report its clearance.
+      forwardKinematicsUV(model, data, x_prev, false);
+      dist.setConfiguration(model, data);
+      dist.allPairs(model, data, obs, time, false, Chart::UV, all);
+      r.status = TrackStatus::HOLD;
+      r.message = "no acceptable solution (" + why + "): previous configuration kept";
+      r.min_clearance = all.min_pair >= 0 ? all.min_distance : HUGE_VAL;
+      if (all.min_pair >= 0) r.closest_obstacle = obs[all.pairs[all.min_pair].obstacle].name;
+      r.error = task_mode == Mode::Region ? [&] { Eigen::Vector3d df; return boxDistance(region, tip_prev, df); }()
+                                          : (tip_prev - target).norm();
+      return finish(r, t0);
+    }
+
+    // Accept.
+    Eigen::Map<const Eigen::VectorXd> xa(x_acc.data(), nx);
+    forwardKinematicsUV(model, data, xa, false);
+    r.tip = data.tip().p;
+    x_prev = xa;
+    uvToThetaPhi(x_prev, q);
+    r.q = q;
+    r.min_clearance = ck.closest >= 0 ? ck.min_clearance : HUGE_VAL;
+    if (ck.closest >= 0) r.closest_obstacle = obs[ck.closest].name;
+    Eigen::Vector3d diff;
+    r.error = task_mode == Mode::Region ? boxDistance(region, r.tip, diff) : (r.tip - target).norm();
+    r.status = classify(x_acc, r, code, recovery);
+    if (!why.empty() && r.message.empty()) r.message = why;
+    return finish(r, t0);
+  }
+
+  /// Status of an accepted solution from the constraints active at it.
+  TrackStatus classify(const std::vector<double>& x, StepResult& r, NlpCode code, bool was_recovery) {
+    if (was_recovery) {
+      r.message = "start configuration inside the safety margin: increasing clearance first";
+      return TrackStatus::RECOVERING;
+    }
+    if (r.error <= opt.tracking_tolerance) return TrackStatus::TRACKING;
+    // Active constraints at x.
+    bool clearance_active = false;
+    for (const PairDistance& p : all.pairs)
+      clearance_active = clearance_active || p.distance <= obstacle_margin[p.obstacle] + 1e-4;
+    bool step_active = false;
+    for (int j = 0; j < nx; ++j) {
+      const int k = j / 2;
+      const double tm = model.segment(k).theta_max;
+      const bool at_lower = x[j] <= problem.lower[j] + 1e-7 && problem.lower[j] > -tm;
+      const bool at_upper = x[j] >= problem.upper[j] - 1e-7 && problem.upper[j] < tm;
+      step_active = step_active || at_lower || at_upper;
+    }
+    const bool speed_active = (r.tip - tip_prev).norm() >= opt.max_tip_speed * opt.dt * (1.0 - 1e-3);
+    const bool budget = code == NlpCode::MAXEVAL_REACHED || code == NlpCode::MAXTIME_REACHED;
+    if (clearance_active) {
+      r.message = "target not reachable without entering an obstacle's margin: nearest feasible point";
+      return TrackStatus::BLOCKED;
+    }
+    const bool moving = (r.tip - tip_prev).norm() > 0.1 * opt.max_tip_speed * opt.dt;
+    if (step_active || speed_active || (clipped && moving)) {
+      r.message = step_active ? "step bound active" : "tip speed limit active";
+      return TrackStatus::LIMITED;
+    }
+    if (budget) {
+      r.message = "evaluation or time budget reached before convergence";
+      return TrackStatus::LIMITED;
+    }
+    r.message = "target outside the workspace or the bending limits: nearest reachable point";
+    return TrackStatus::UNREACHABLE;
+  }
+};
+
+Tracker::Tracker(const RobotModel& model, const TrackerOptions& options)
+    : impl_(std::make_unique<Impl>(model, options)) {}
+
+Tracker::~Tracker() = default;
+
+void Tracker::reset(const Eigen::VectorXd& q) {
+  if (q.size() != impl_->nx)
+    throw std::invalid_argument("Tracker::reset: configuration has " + std::to_string(q.size()) + " entries, expected " +
+                                std::to_string(impl_->nx));
+  if (!q.allFinite()) throw std::invalid_argument("Tracker::reset: configuration is not finite");
+  Eigen::VectorXd uv(q.size());
+  thetaPhiToUV(q, uv);
+  for (int k = 0; k < impl_->model.numSegments(); ++k) {
+    const double th = std::hypot(uv[2 * k], uv[2 * k + 1]);
+    if (th > impl_->model.segment(k).theta_max + 1e-9)
+      throw std::invalid_argument("Tracker::reset: theta_" + std::to_string(k + 1) + " = " + std::to_string(th) +
+                                  " rad exceeds theta_max");
+  }
+  impl_->x_prev = uv;
+  uvToThetaPhi(uv, impl_->q);
+}
+
+const Eigen::VectorXd& Tracker::configuration() const { return impl_->q; }
+
+StepResult Tracker::step(const Eigen::Vector3d& target, const std::vector<Obstacle>& obstacles, double t) {
+  impl_->mode = Impl::Mode::Point;
+  impl_->target = target;
+  return impl_->stepImpl(obstacles, t);
+}
+
+StepResult Tracker::stepRegion(const Region& region, const std::vector<Obstacle>& obstacles, double t) {
+  impl_->mode = Impl::Mode::Region;
+  impl_->region = region;
+  impl_->target = region.center;
+  return impl_->stepImpl(obstacles, t);
+}
+
+const TrackerOptions& Tracker::options() const { return impl_->opt; }
+
+void Tracker::setSolver(std::shared_ptr<NlpSolver> solver) {
+  if (!solver) throw std::invalid_argument("Tracker::setSolver: null solver");
+  impl_->solver = std::move(solver);
+}
+
+}  // namespace continuum_avoidance
