@@ -73,6 +73,22 @@ struct Scene {
   std::vector<std::string> rejected;
 };
 
+/// \brief Radius of a sphere about the part origin (in the part frame) that contains the part, computed from its
+/// shape data [m].
+double computePartBoundingRadius(const ConvexPart& part);
+
+/// \brief Part builders (part frame = identity, bounding radius filled in). Sizes are not checked here:
+/// validateObstacle() does that.
+ConvexPart spherePart(double radius);
+ConvexPart boxPart(const Eigen::Vector3d& size);
+ConvexPart cylinderPart(double radius, double height);
+ConvexPart capsulePart(double radius, double height);
+ConvexPart convexPart(const std::vector<Eigen::Vector3d>& vertices);
+
+/// \brief Builds an obstacle from parts (composite if more than one) and fills every part's bounding radius.
+Obstacle makeObstacle(const std::string& name, std::vector<ConvexPart> parts, const Frame& pose,
+                      const MotionModel& motion = MotionModel());
+
 /// \brief Validates one obstacle (sizes positive and finite, >= 4 non-coplanar vertices, finite pose, unique part
 /// data, motion parameters finite, waypoint times increasing). Returns the problems found ("field: problem").
 std::vector<std::string> validateObstacle(const Obstacle& o);
