@@ -13,7 +13,10 @@
 
 #include <Eigen/Core>
 #include <memory>
+#include <string>
 #include <vector>
+
+#include "continuum_avoidance/core/body_cover.h"
 
 #include "continuum_avoidance/core/kinematics.h"
 #include "continuum_avoidance/core/obstacle.h"
@@ -22,11 +25,15 @@ namespace continuum_avoidance {
 
 /// \brief Options of the distance queries.
 struct DistanceOptions {
-  int pieces_per_segment = 8;      ///< convex pieces per segment (k); default chosen from bench_distance
+  int pieces_per_segment = 8;      ///< convex pieces per segment (k, >= 2); default chosen from bench_distance
+  int polygon_sides = 16;          ///< sides m of each piece's end polygons (>= 3); default chosen from bench_distance
   double broad_phase_cutoff = 0.1; ///< [m] pairs whose bounding spheres are farther apart than this are culled
   int max_iterations = 64;         ///< GJK iteration cap
   double tolerance = 1e-9;         ///< [m] GJK convergence tolerance on the distance
 };
+
+/// \brief Checks the options ("key: problem" per problem; empty if valid).
+std::vector<std::string> validateDistanceOptions(const DistanceOptions& options);
 
 /// \brief One (body piece, obstacle part) pair.
 struct PairDistance {
@@ -52,9 +59,11 @@ struct DistanceResult {
 };
 
 /// \brief The full-body distance query. Owns the body cover and every buffer; no allocation per query once the
-/// number of pairs has been seen once.
+/// number of pairs has been seen once. One evaluator must not be used from two threads at once (it caches the
+/// pieces' cross-section derivatives per configuration).
 class DistanceEvaluator {
  public:
+  /// \brief Throws ConfigError ("distance options") if the options are invalid.
   DistanceEvaluator(const RobotModel& model, const DistanceOptions& options = DistanceOptions());
 
   const DistanceOptions& options() const { return options_; }
@@ -64,6 +73,9 @@ class DistanceEvaluator {
   /// \brief Rebuilds the body pieces for the configuration in `data` (after forwardKinematics*(); derivatives are
   /// needed if gradients will be requested).
   void setConfiguration(const RobotModel& model, const KinematicsData& data);
+
+  /// \brief The body cover of the current configuration (pieces, polygons).
+  const BodyCover& cover() const;
 
   /// \brief Bounding sphere (world) of piece i for the current configuration.
   void pieceBoundingSphere(int piece, Eigen::Vector3d& center, double& radius) const;

@@ -1,0 +1,479 @@
+#pragma once
+/// \file gjk.h
+/// \brief GJK separation distance between two convex sets given by support functions, on libccd's conventions, and
+/// libccd's EPA / MPR penetration for the overlapping case.
+///
+/// libccd 2.1 has no separation-distance function, so the distance loop is here (Gilbert-Johnson-Keerthi with
+/// Ericson's closest-point-on-simplex sub-algorithm and barycentric witnesses). A shape is any type with
+///
+///     int support(const Eigen::Vector3d& d, Eigen::Vector3d& out) const;  // a point maximising d . x; returns an id
+///     Eigen::Vector3d center() const;                                     // a point inside (for MPR)
+///
+/// The id lets callers know which vertex of a polytope the witness is made of (the body-piece gradient uses it).
+/// Radius-swept shapes are passed as their core (a sphere as its centre, a capsule as its segment) and the radius is
+/// subtracted by the caller: this is exact and converges in a few iterations.
+///
+/// Robustness: an iteration cap; the distance returned is GJK's best LOWER bound (v . w / |v|), so stopping early
+/// never over-estimates the distance; degenerate simplices (coincident or collinear points, flat tetrahedra) are
+/// reduced to their best lower-dimensional face; no division by a vanishing quantity; nothing returned is NaN for
+/// finite inputs. Not allocating, not thread-unsafe (no state).
+
+#include <ccd/ccd.h>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace continuum_avoidance {
+namespace gjk {
+
+/// \brief Options of one GJK query.
+struct Options {
+  int max_iterations = 64;   ///< iteration cap
+  double tolerance = 1e-9;   ///< [m] stop when |v| - lower bound <= tolerance (or <= 1e-12 |v|)
+  double touch = 1e-10;      ///< [m] |v| below this: the sets are treated as touching/overlapping (penetration path)
+};
+
+/// \brief Outcome of gjk::distance().
+enum class Status {
+  Separated,     ///< converged; distance > touch
+  Overlapping,   ///< the origin is inside the Minkowski difference, or within `touch` of it
+  NotConverged   ///< iteration cap or numerical stall with a gap above 1e-6 m: the distance is only a lower bound
+};
+
+/// \brief Name of a status ("separated", ...).
+inline const char* statusName(Status s) {
+  return s == Status::Separated ? "separated" : s == Status::Overlapping ? "overlapping" : "not_converged";
+}
+
+/// \brief Result of a GJK distance query between A and B.
+struct Result {
+  Status status = Status::NotConverged;
+  double distance = 0.0;  ///< [m] best lower bound of the distance (>= 0); 0 when overlapping
+  double upper = 0.0;     ///< [m] |v|, the distance between the two witness points (an upper bound)
+  Eigen::Vector3d point_a = Eigen::Vector3d::Zero();  ///< witness on A
+  Eigen::Vector3d point_b = Eigen::Vector3d::Zero();  ///< witness on B
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();  ///< unit, from A toward B (v / |v|)
+  int iterations = 0;
+  int size = 0;            ///< number of simplex vertices the witnesses are made of
+  int id_a[4] = {0, 0, 0, 0};  ///< support ids (of A) of those vertices
+  double lambda[4] = {0, 0, 0, 0};  ///< their barycentric weights (sum 1): point_a = sum lambda_i a_i
+};
+
+namespace detail {
+
+struct Vertex {
+  Eigen::Vector3d w, a, b;  // w = b - a
+  int ia;
+};
+
+struct Simplex {
+  Vertex v[4];
+  double lambda[4];
+  int n = 0;
+};
+
+/// Closest point to the origin on the segment of simplex vertices i, j: fills out (1 or 2 vertices).
+inline void closestSegment(const Vertex& p0, const Vertex& p1, Simplex& out) {
+  const Eigen::Vector3d d = p1.w - p0.w;
+  const double dd = d.squaredNorm();
+  const double t = dd > 0.0 ? -p0.w.dot(d) / dd : 0.0;
+  if (t <= 0.0 || !(dd > 0.0)) {
+    out.n = 1, out.v[0] = p0, out.lambda[0] = 1.0;
+  } else if (t >= 1.0) {
+    out.n = 1, out.v[0] = p1, out.lambda[0] = 1.0;
+  } else {
+    out.n = 2, out.v[0] = p0, out.v[1] = p1, out.lambda[0] = 1.0 - t, out.lambda[1] = t;
+  }
+}
+
+inline Eigen::Vector3d pointOf(const Simplex& s) {
+  Eigen::Vector3d p = s.lambda[0] * s.v[0].w;
+  for (int i = 1; i < s.n; ++i) p += s.lambda[i] * s.v[i].w;
+  return p;
+}
+
+/// Closest point to the origin on triangle (a, b, c) (Ericson, Real-Time Collision Detection, 5.1.5).
+inline void closestTriangle(const Vertex& A, const Vertex& B, const Vertex& C, Simplex& out) {
+  const Eigen::Vector3d& a = A.w;
+  const Eigen::Vector3d& b = B.w;
+  const Eigen::Vector3d& c = C.w;
+  const Eigen::Vector3d ab = b - a, ac = c - a;
+  const double d1 = -ab.dot(a), d2 = -ac.dot(a);
+  if (d1 <= 0.0 && d2 <= 0.0) {
+    out.n = 1, out.v[0] = A, out.lambda[0] = 1.0;
+    return;
+  }
+  const double d3 = -ab.dot(b), d4 = -ac.dot(b);
+  if (d3 >= 0.0 && d4 <= d3) {
+    out.n = 1, out.v[0] = B, out.lambda[0] = 1.0;
+    return;
+  }
+  const double d5 = -ab.dot(c), d6 = -ac.dot(c);
+  if (d6 >= 0.0 && d5 <= d6) {
+    out.n = 1, out.v[0] = C, out.lambda[0] = 1.0;
+    return;
+  }
+  const double vc = d1 * d4 - d3 * d2;
+  const double vb = d5 * d2 - d1 * d6;
+  const double va = d3 * d6 - d5 * d4;
+  const double denom = va + vb + vc;  // = |ab x ac|^2
+  const double scale = ab.squaredNorm() * ac.squaredNorm();
+  if (!(denom > 1e-14 * scale) || !(scale > 0.0)) {
+    // Degenerate (collinear or coincident points): best of the three edges.
+    Simplex s1, s2, s3;
+    closestSegment(A, B, s1);
+    closestSegment(A, C, s2);
+    closestSegment(B, C, s3);
+    const double n1 = pointOf(s1).squaredNorm(), n2 = pointOf(s2).squaredNorm(), n3 = pointOf(s3).squaredNorm();
+    out = n1 <= n2 && n1 <= n3 ? s1 : (n2 <= n3 ? s2 : s3);
+    return;
+  }
+  if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0) {
+    const double t = d1 / (d1 - d3);
+    out.n = 2, out.v[0] = A, out.v[1] = B, out.lambda[0] = 1.0 - t, out.lambda[1] = t;
+    return;
+  }
+  if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0) {
+    const double t = d2 / (d2 - d6);
+    out.n = 2, out.v[0] = A, out.v[1] = C, out.lambda[0] = 1.0 - t, out.lambda[1] = t;
+    return;
+  }
+  if (va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0) {
+    const double t = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+    out.n = 2, out.v[0] = B, out.v[1] = C, out.lambda[0] = 1.0 - t, out.lambda[1] = t;
+    return;
+  }
+  const double v = vb / denom, w = vc / denom;
+  out.n = 3, out.v[0] = A, out.v[1] = B, out.v[2] = C;
+  out.lambda[0] = 1.0 - v - w, out.lambda[1] = v, out.lambda[2] = w;
+}
+
+/// Closest point to the origin on a tetrahedron; returns false if the origin is inside (out untouched).
+inline bool closestTetrahedron(const Vertex* V, Simplex& out) {
+  static const int faces[4][4] = {{0, 1, 2, 3}, {0, 2, 3, 1}, {0, 3, 1, 2}, {1, 3, 2, 0}};
+  const double vol = (V[1].w - V[0].w).cross(V[2].w - V[0].w).dot(V[3].w - V[0].w);
+  double scale = 0.0;
+  for (int i = 1; i < 4; ++i) scale = std::max(scale, (V[i].w - V[0].w).squaredNorm());
+  const bool degenerate = !(std::abs(vol) > 1e-12 * scale * std::sqrt(scale));
+  double best = std::numeric_limits<double>::infinity();
+  bool any = false;
+  for (const auto& f : faces) {
+    const Vertex &a = V[f[0]], &b = V[f[1]], &c = V[f[2]], &d = V[f[3]];
+    const Eigen::Vector3d n = (b.w - a.w).cross(c.w - a.w);
+    const double sp = -n.dot(a.w), sd = n.dot(d.w - a.w);
+    if (!degenerate && !(sp * sd < 0.0)) continue;  // origin on the same side as d: not this face
+    Simplex s;
+    closestTriangle(a, b, c, s);
+    const double dist = pointOf(s).squaredNorm();
+    any = true;
+    if (dist < best) best = dist, out = s;
+  }
+  return any;
+}
+
+}  // namespace detail
+
+/// \brief GJK distance between convex shapes A and B. `dir0` is a first search direction from A toward B (e.g.
+/// center_b - center_a; any non-zero vector works).
+template <class ShapeA, class ShapeB>
+Result distance(const ShapeA& A, const ShapeB& B, const Eigen::Vector3d& dir0, const Options& opt) {
+  using detail::Simplex;
+  using detail::Vertex;
+  Result res;
+  Simplex s, trial;
+  Eigen::Vector3d d = dir0;
+  if (!(d.squaredNorm() > 0.0) || !d.allFinite()) d = Eigen::Vector3d::UnitX();
+  Vertex first;
+  first.ia = A.support(d, first.a);
+  B.support(-d, first.b);
+  first.w = first.b - first.a;
+  s.n = 1, s.v[0] = first, s.lambda[0] = 1.0;
+  Eigen::Vector3d v = first.w;
+  double vv = v.squaredNorm();
+  double lower = 0.0;
+  bool converged = false, overlap = false;
+  int it = 0;
+  for (; it < opt.max_iterations; ++it) {
+    if (!(vv > opt.touch * opt.touch)) {
+      overlap = true;
+      break;
+    }
+    const double vn = std::sqrt(vv);
+    Vertex w;
+    w.ia = A.support(v, w.a);
+    B.support(-v, w.b);
+    w.w = w.b - w.a;
+    lower = std::max(lower, v.dot(w.w) / vn);
+    if (vn - lower <= opt.tolerance || vn - lower <= 1e-12 * vn) {
+      converged = true;
+      break;
+    }
+    bool duplicate = false;
+    for (int i = 0; i < s.n; ++i) duplicate = duplicate || (s.v[i].w - w.w).squaredNorm() <= 1e-28;
+    if (duplicate) break;  // no new support point: GJK cannot progress
+    trial.n = s.n + 1;
+    for (int i = 0; i < s.n; ++i) trial.v[i] = s.v[i];
+    trial.v[s.n] = w;
+    Simplex next;
+    switch (trial.n) {
+      case 2: detail::closestSegment(trial.v[1], trial.v[0], next); break;
+      case 3: detail::closestTriangle(trial.v[2], trial.v[0], trial.v[1], next); break;
+      default:
+        if (!detail::closestTetrahedron(trial.v, next)) {
+          overlap = true;
+          s = trial;
+          for (int i = 0; i < 4; ++i) s.lambda[i] = 0.25;
+          break;
+        }
+    }
+    if (overlap) break;
+    const Eigen::Vector3d vnew = detail::pointOf(next);
+    const double vvnew = vnew.squaredNorm();
+    if (!(vvnew < vv)) break;  // no decrease (rounding): keep the previous simplex
+    s = next;
+    v = vnew;
+    vv = vvnew;
+  }
+  res.iterations = it;
+  res.size = s.n;
+  res.point_a.setZero();
+  res.point_b.setZero();
+  for (int i = 0; i < s.n; ++i) {
+    res.point_a += s.lambda[i] * s.v[i].a;
+    res.point_b += s.lambda[i] * s.v[i].b;
+    res.id_a[i] = s.v[i].ia;
+    res.lambda[i] = s.lambda[i];
+  }
+  if (overlap) {
+    res.status = Status::Overlapping;
+    res.distance = 0.0;
+    res.upper = std::sqrt(std::max(vv, 0.0));
+    if (vv > 0.0) res.normal = v / res.upper;
+    return res;
+  }
+  res.upper = std::sqrt(vv);
+  res.normal = v / res.upper;
+  res.distance = std::min(std::max(lower, 0.0), res.upper);
+  res.status = converged || res.upper - res.distance <= 1e-6 ? Status::Separated : Status::NotConverged;
+  return res;
+}
+
+// ------------------------------------------------------------------------------------------------------------------
+// Penetration through libccd (EPA, then MPR as fallback)
+// ------------------------------------------------------------------------------------------------------------------
+namespace detail {
+template <class S>
+void ccdSupport(const void* obj, const ccd_vec3_t* dir, ccd_vec3_t* out) {
+  const Eigen::Vector3d d(dir->v[0], dir->v[1], dir->v[2]);
+  Eigen::Vector3d p;
+  static_cast<const S*>(obj)->support(d, p);
+  out->v[0] = p.x(), out->v[1] = p.y(), out->v[2] = p.z();
+}
+template <class S>
+void ccdCenter(const void* obj, ccd_vec3_t* out) {
+  const Eigen::Vector3d c = static_cast<const S*>(obj)->center();
+  out->v[0] = c.x(), out->v[1] = c.y(), out->v[2] = c.z();
+}
+}  // namespace detail
+
+/// \brief Which libccd routine produced a penetration result.
+enum class PenetrationMethod { None, EPA, MPR };
+
+/// \brief Penetration of B into A: depth >= 0 and the unit direction to translate B by (depth * dir) to separate
+/// them (i.e. the normal from A toward B). Tries libccd's GJK+EPA, then MPR. Returns the method that succeeded with
+/// a finite answer, or None (depth and dir are then untouched).
+template <class ShapeA, class ShapeB>
+PenetrationMethod penetration(const ShapeA& A, const ShapeB& B, int max_iterations, double tolerance, double& depth,
+                              Eigen::Vector3d& dir) {
+  ccd_t ccd;
+  CCD_INIT(&ccd);
+  ccd.support1 = &detail::ccdSupport<ShapeA>;
+  ccd.support2 = &detail::ccdSupport<ShapeB>;
+  ccd.center1 = &detail::ccdCenter<ShapeA>;
+  ccd.center2 = &detail::ccdCenter<ShapeB>;
+  ccd.max_iterations = static_cast<unsigned long>(std::max(max_iterations, 1));
+  ccd.epa_tolerance = tolerance;
+  ccd.mpr_tolerance = tolerance;
+  ccd.dist_tolerance = tolerance;
+  ccd_real_t dep = 0;
+  ccd_vec3_t d, pos;
+  auto ok = [&]() {
+    const Eigen::Vector3d e(d.v[0], d.v[1], d.v[2]);
+    const double n = e.norm();
+    if (!std::isfinite(dep) || dep < 0.0 || !e.allFinite() || !(n > 0.5) || !(n < 1.5)) return false;
+    depth = dep;
+    dir = e / n;
+    return true;
+  };
+  if (ccdGJKPenetration(&A, &B, &ccd, &dep, &d, &pos) == 0 && ok()) return PenetrationMethod::EPA;
+  if (ccdMPRPenetration(&A, &B, &ccd, &dep, &d, &pos) == 0 && ok()) return PenetrationMethod::MPR;
+  return PenetrationMethod::None;
+}
+
+/// \brief Signed distance between two core + radius shapes, with witnesses (see signedDistance()).
+struct SignedResult {
+  double distance = 0.0;  ///< [m] signed: > 0 separation, < 0 penetration depth (radii included)
+  bool trusted = true;    ///< false: GJK did not converge or EPA/MPR failed; then distance <= 0
+  Eigen::Vector3d point_a = Eigen::Vector3d::Zero();  ///< witness on A (swept surface), world
+  Eigen::Vector3d point_b = Eigen::Vector3d::Zero();  ///< witness on B (swept surface), world
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();  ///< unit, from A toward B
+  Status gjk_status = Status::NotConverged;
+  PenetrationMethod penetration = PenetrationMethod::None;
+  int iterations = 0;
+  int size = 0;            ///< support points of A the witness on A's core is a convex combination of
+  int id_a[4] = {0, 0, 0, 0};
+  double lambda[4] = {0, 0, 0, 0};
+};
+
+/// \brief Signed distance between A (+ radius ra) and B (+ radius rb): GJK on the cores, the radii subtracted
+/// (exact: the signed distance of a shape swept by a ball is the core's minus the radius); overlapping cores go to
+/// libccd's EPA, then MPR. Every output is finite for finite inputs; an untrusted result has distance <= 0.
+template <class ShapeA, class ShapeB>
+SignedResult signedDistance(const ShapeA& A, double ra, const ShapeB& B, double rb, const Options& opt) {
+  SignedResult out;
+  const Eigen::Vector3d ca = A.center(), cb = B.center();
+  const Result g = distance(A, B, cb - ca, opt);
+  if (!ca.allFinite() || !cb.allFinite() || !g.point_a.allFinite() || !g.point_b.allFinite()) {
+    // Non-finite shape data: never handed to libccd (its EPA does not terminate on NaN); reported as a contact.
+    out.trusted = false;
+    out.point_a = ca.allFinite() ? ca : Eigen::Vector3d::Zero();
+    out.point_b = cb.allFinite() ? cb : Eigen::Vector3d::Zero();
+    return out;
+  }
+  out.gjk_status = g.status;
+  out.iterations = g.iterations;
+  const double radii = ra + rb;
+  if (g.status != Status::Overlapping) {
+    out.normal = g.normal;
+    out.distance = g.distance - radii;
+    out.point_a = g.point_a + ra * g.normal;
+    out.point_b = g.point_b - rb * g.normal;
+    out.size = g.size;
+    for (int i = 0; i < 4; ++i) out.id_a[i] = g.id_a[i], out.lambda[i] = g.lambda[i];
+    if (g.status == Status::NotConverged) {
+      out.trusted = false;
+      out.distance = std::min(out.distance, 0.0);
+    }
+  } else {
+    double depth = 0.0;
+    Eigen::Vector3d n = g.normal;
+    out.penetration = penetration(A, B, opt.max_iterations * 4, std::max(opt.tolerance, 1e-12), depth, n);
+    if (out.penetration == PenetrationMethod::None) {
+      out.trusted = false;
+      depth = 0.0;
+      n = cb - ca;
+      n = n.squaredNorm() > 0.0 && n.allFinite() ? Eigen::Vector3d(n.normalized()) : Eigen::Vector3d::UnitZ();
+    }
+    out.normal = n;
+    out.distance = -depth - radii;
+    Eigen::Vector3d sb;
+    B.support(-n, sb);
+    out.point_b = sb - rb * n;                       // B's deepest point into A
+    out.point_a = out.point_b - out.distance * n;    // A's surface point facing it
+    out.size = 1;
+    Eigen::Vector3d sa;
+    out.id_a[0] = A.support(n, sa);
+    out.lambda[0] = 1.0;
+  }
+  // Nothing non-finite leaves: a non-finite answer is reported as an untrusted contact.
+  if (!std::isfinite(out.distance) || !out.normal.allFinite() || !out.point_a.allFinite() ||
+      !out.point_b.allFinite()) {
+    out.trusted = false;
+    out.distance = 0.0;
+    out.normal = Eigen::Vector3d::UnitZ();
+    out.point_a = ca.allFinite() ? ca : Eigen::Vector3d::Zero();
+    out.point_b = cb.allFinite() ? cb : Eigen::Vector3d::Zero();
+    out.size = 0;
+  }
+  return out;
+}
+
+// ------------------------------------------------------------------------------------------------------------------
+// Basic shapes (world frame). Sphere and capsule are given by their cores (a point, a segment).
+// ------------------------------------------------------------------------------------------------------------------
+/// \brief A point (the core of a sphere).
+struct PointShape {
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();
+  int support(const Eigen::Vector3d&, Eigen::Vector3d& out) const {
+    out = p;
+    return 0;
+  }
+  Eigen::Vector3d center() const { return p; }
+};
+
+/// \brief A segment p0-p1 (the core of a capsule).
+struct SegmentShape {
+  Eigen::Vector3d p0 = Eigen::Vector3d::Zero(), p1 = Eigen::Vector3d::Zero();
+  int support(const Eigen::Vector3d& d, Eigen::Vector3d& out) const {
+    const bool second = d.dot(p1 - p0) > 0.0;
+    out = second ? p1 : p0;
+    return second ? 1 : 0;
+  }
+  Eigen::Vector3d center() const { return 0.5 * (p0 + p1); }
+};
+
+/// \brief A box of half extents `half` in the frame (R, p).
+struct BoxShape {
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();
+  Eigen::Vector3d half = Eigen::Vector3d::Zero();
+  int support(const Eigen::Vector3d& d, Eigen::Vector3d& out) const {
+    const Eigen::Vector3d l = R.transpose() * d;
+    const Eigen::Vector3d c(l.x() >= 0 ? half.x() : -half.x(), l.y() >= 0 ? half.y() : -half.y(),
+                            l.z() >= 0 ? half.z() : -half.z());
+    out.noalias() = R * c;
+    out += p;
+    return (l.x() >= 0) | ((l.y() >= 0) << 1) | ((l.z() >= 0) << 2);
+  }
+  Eigen::Vector3d center() const { return p; }
+};
+
+/// \brief A cylinder of radius `radius` along the local z axis, |z| <= half_height, in the frame (R, p).
+struct CylinderShape {
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();
+  double radius = 0.0, half_height = 0.0;
+  int support(const Eigen::Vector3d& d, Eigen::Vector3d& out) const {
+    const Eigen::Vector3d l = R.transpose() * d;
+    const double n = std::hypot(l.x(), l.y());
+    Eigen::Vector3d c(0.0, 0.0, l.z() >= 0 ? half_height : -half_height);
+    if (n > 1e-300) c.x() = radius * l.x() / n, c.y() = radius * l.y() / n;
+    out.noalias() = R * c;
+    out += p;
+    return 0;
+  }
+  Eigen::Vector3d center() const { return p; }
+};
+
+/// \brief A convex polytope: the hull of `n` vertices `v` (local frame), placed by (R, p). Does not own `v`.
+struct PolytopeShape {
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();
+  const Eigen::Vector3d* v = nullptr;
+  int n = 0;
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();  ///< local, for MPR (set by setCentroid())
+  void setCentroid() {
+    centroid.setZero();
+    for (int i = 0; i < n; ++i) centroid += v[i];
+    if (n > 0) centroid /= n;
+  }
+  int support(const Eigen::Vector3d& d, Eigen::Vector3d& out) const {
+    const Eigen::Vector3d l = R.transpose() * d;
+    int best = 0;
+    double bv = -std::numeric_limits<double>::infinity();
+    for (int i = 0; i < n; ++i) {
+      const double x = v[i].dot(l);
+      if (x > bv) bv = x, best = i;
+    }
+    out.noalias() = R * v[best];
+    out += p;
+    return best;
+  }
+  Eigen::Vector3d center() const { return R * centroid + p; }
+};
+
+}  // namespace gjk
+}  // namespace continuum_avoidance

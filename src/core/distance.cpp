@@ -1,0 +1,243 @@
+#include "continuum_avoidance/core/distance.h"
+
+#include <cmath>
+#include <limits>
+
+#include "continuum_avoidance/core/errors.h"
+#include "continuum_avoidance/core/gjk.h"
+#include "continuum_avoidance/core/part_shape.h"
+
+namespace continuum_avoidance {
+
+std::vector<std::string> validateDistanceOptions(const DistanceOptions& o) {
+  ProblemList pr;
+  if (o.pieces_per_segment < 2 || o.pieces_per_segment > 256)
+    pr.add("pieces_per_segment", "must be an integer in [2, 256] (got " + std::to_string(o.pieces_per_segment) + ")");
+  if (o.polygon_sides < 3 || o.polygon_sides > 256)
+    pr.add("polygon_sides", "must be an integer in [3, 256] (got " + std::to_string(o.polygon_sides) + ")");
+  if (!std::isfinite(o.broad_phase_cutoff) || o.broad_phase_cutoff < 0.0)
+    pr.add("broad_phase_cutoff", "must be a finite number >= 0 m (got " + std::to_string(o.broad_phase_cutoff) + ")");
+  if (o.max_iterations < 4 || o.max_iterations > 10000)
+    pr.add("max_iterations", "must be an integer in [4, 10000] (got " + std::to_string(o.max_iterations) + ")");
+  if (!std::isfinite(o.tolerance) || o.tolerance <= 0.0 || o.tolerance > 1e-6)
+    pr.add("tolerance", "must be in (0, 1e-6] m (got " + std::to_string(o.tolerance) + ")");
+  return pr.items();
+}
+
+namespace {
+const DistanceOptions& checked(const DistanceOptions& o) {
+  const auto problems = validateDistanceOptions(o);
+  if (!problems.empty()) throw ConfigError("distance options", problems);
+  return o;
+}
+
+/// World derivatives of one cross-section frame with respect to its segment's (u, v).
+struct CrossSectionDerivatives {
+  Eigen::Vector3d D[2], W[2];
+};
+}  // namespace
+
+struct DistanceEvaluator::Impl {
+  Impl(const RobotModel& model, const DistanceOptions& o)
+      : cover(model, o.pieces_per_segment, o.polygon_sides),
+        deriv(static_cast<size_t>(2 * cover.numPieces())),
+        deriv_stamp(static_cast<size_t>(2 * cover.numPieces()), 0u) {
+    gopt.max_iterations = o.max_iterations;
+    gopt.tolerance = o.tolerance;
+  }
+  BodyCover cover;
+  gjk::Options gopt;
+  unsigned stamp = 1;
+  mutable std::vector<CrossSectionDerivatives> deriv;
+  mutable std::vector<unsigned> deriv_stamp;
+
+  const CrossSectionDerivatives& derivatives(const RobotModel& model, const KinematicsData& data, int piece,
+                                             int end) const {
+    const size_t idx = static_cast<size_t>(2 * piece + end);
+    CrossSectionDerivatives& d = deriv[idx];
+    if (deriv_stamp[idx] == stamp) return d;
+    const BodyPiece& p = cover.piece(piece);
+    const SegmentState& st = data.seg[p.segment];
+    Frame local;
+    Eigen::Vector3d dp[2], w[2];
+    segmentLocalFrame(model.segment(p.segment).length, end == 0 ? p.f0 : p.f1, st.u, st.v, local, dp, w);
+    const Eigen::Matrix3d& B = p.segment == 0 ? data.base.R : data.seg[p.segment - 1].end.R;
+    for (int c = 0; c < 2; ++c) {
+      d.D[c].noalias() = B * dp[c];
+      d.W[c].noalias() = B * w[c];
+    }
+    deriv_stamp[idx] = stamp;
+    return d;
+  }
+
+  /// d distance / d q of a pair: -n . (velocity of the body witness), the witness being the convex combination
+  /// (ids, lambda) of piece vertices.
+  void gradient(const RobotModel& model, const KinematicsData& data, int piece, const gjk::SignedResult& r,
+                Chart chart, Eigen::VectorXd& g) const {
+    g.setZero();
+    if (r.size <= 0) return;
+    const BodyPiece& p = cover.piece(piece);
+    const PieceShape sh = cover.shape(piece);
+    const int m = sh.m;
+    const Eigen::Vector3d& n = r.normal;
+    double lam[2] = {0.0, 0.0};
+    Eigen::Vector3d M[2] = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+    Eigen::Vector3d xb = Eigen::Vector3d::Zero();
+    for (int i = 0; i < r.size; ++i) {
+      const int a = r.id_a[i] / m;
+      const Eigen::Vector3d v = sh.vertex(r.id_a[i]);
+      lam[a] += r.lambda[i];
+      M[a] += r.lambda[i] * (v - p.cs[a].c);
+      xb += r.lambda[i] * v;
+    }
+    const int k = p.segment;
+    const SegmentState& sk = data.seg[k];
+    const double dR[2] = {p.dR_dtheta * sk.cos_phi, p.dR_dtheta * sk.sin_phi};
+    const Eigen::Vector3d radial = (M[0] + M[1]) / p.R;
+    double gk[2] = {-n.dot(radial) * dR[0], -n.dot(radial) * dR[1]};
+    for (int a = 0; a < 2; ++a) {
+      if (lam[a] == 0.0) continue;
+      const CrossSectionDerivatives& d = derivatives(model, data, piece, a);
+      for (int c = 0; c < 2; ++c) gk[c] -= lam[a] * n.dot(d.D[c]) + n.dot(d.W[c].cross(M[a]));
+    }
+    g[2 * k] = gk[0];
+    g[2 * k + 1] = gk[1];
+    for (int j = 0; j < k; ++j) {
+      const SegmentState& sj = data.seg[j];
+      const Eigen::Vector3d rr = xb - sj.end.p;
+      for (int c = 0; c < 2; ++c) g[2 * j + c] = -n.dot(sj.dp[c] + sj.w[c].cross(rr));
+    }
+    if (chart == Chart::ThetaPhi) {
+      for (int j = 0; j <= k; ++j) {
+        const SegmentState& sj = data.seg[j];
+        const double gu = g[2 * j], gv = g[2 * j + 1];
+        g[2 * j] = gu * sj.cos_phi + gv * sj.sin_phi;
+        g[2 * j + 1] = sj.theta * (gv * sj.cos_phi - gu * sj.sin_phi);
+      }
+    }
+  }
+};
+
+DistanceEvaluator::DistanceEvaluator(const RobotModel& model, const DistanceOptions& options)
+    : options_(checked(options)), impl_(std::make_shared<Impl>(model, options)) {}
+
+int DistanceEvaluator::numPieces() const { return impl_->cover.numPieces(); }
+
+const BodyCover& DistanceEvaluator::cover() const { return impl_->cover; }
+
+void DistanceEvaluator::setConfiguration(const RobotModel& model, const KinematicsData& data) {
+  impl_->cover.update(model, data);
+  if (++impl_->stamp == 0) {  // wrapped: invalidate every cached entry
+    std::fill(impl_->deriv_stamp.begin(), impl_->deriv_stamp.end(), 0u);
+    impl_->stamp = 1;
+  }
+}
+
+void DistanceEvaluator::pieceBoundingSphere(int piece, Eigen::Vector3d& center, double& radius) const {
+  const BodyPiece& p = impl_->cover.piece(piece);
+  center = p.sphere_c;
+  radius = p.sphere_r;
+}
+
+void DistanceEvaluator::pairDistance(const RobotModel& model, KinematicsData& data, int piece,
+                                     const std::vector<Obstacle>& obstacles, int obstacle, int part, double t,
+                                     bool gradient, Chart chart, PairDistance& out) const {
+  out.piece = piece;
+  out.obstacle = obstacle;
+  out.part = part;
+  out.culled = false;
+  if (gradient && out.gradient.size() != model.numJoints()) out.gradient.resize(model.numJoints());
+  if (piece < 0 || piece >= numPieces() || obstacle < 0 || obstacle >= static_cast<int>(obstacles.size()) ||
+      part < 0 || part >= static_cast<int>(obstacles[obstacle].parts.size()) || !std::isfinite(t)) {
+    // Bad indices are a caller bug: report an untrusted contact rather than crash.
+    out.segment = -1;
+    out.trusted = false;
+    out.distance = 0.0;
+    out.normal = Eigen::Vector3d::UnitZ();
+    out.point_on_body.setZero();
+    out.point_on_obstacle.setZero();
+    if (gradient) out.gradient.setZero();
+    out.ddt = 0.0;
+    return;
+  }
+  const Obstacle& ob = obstacles[obstacle];
+  const ConvexPart& cp = ob.parts[part];
+  PartShape B;
+  B.set(cp, ob.poseAt(t) * cp.pose);
+  const PieceShape A = impl_->cover.shape(piece);
+  const gjk::SignedResult r = gjk::signedDistance(A, 0.0, B, B.radius, impl_->gopt);
+  out.segment = A.piece->segment;
+  out.trusted = r.trusted;
+  out.distance = r.distance;
+  out.point_on_body = r.point_a;
+  out.point_on_obstacle = r.point_b;
+  out.normal = r.normal;
+  if (gradient) {
+    impl_->gradient(model, data, piece, r, chart, out.gradient);
+    out.ddt = r.normal.dot(ob.velocityAt(t));
+    if (!out.gradient.allFinite() || !std::isfinite(out.ddt)) {
+      out.gradient.setZero();
+      out.ddt = 0.0;
+      out.trusted = false;
+      out.distance = std::min(out.distance, 0.0);
+    }
+  } else {
+    out.ddt = 0.0;
+  }
+}
+
+void DistanceEvaluator::allPairs(const RobotModel& model, KinematicsData& data, const std::vector<Obstacle>& obstacles,
+                                 double t, bool gradients, Chart chart, DistanceResult& out) const {
+  size_t parts = 0;
+  for (const auto& o : obstacles) parts += o.parts.size();
+  const int np = numPieces();
+  const size_t count = parts * static_cast<size_t>(np);
+  if (out.pairs.size() != count) out.pairs.resize(count);
+  out.min_distance = std::numeric_limits<double>::infinity();
+  out.min_pair = -1;
+  const double cutoff = options_.broad_phase_cutoff;
+  size_t idx = 0;
+  for (int pi = 0; pi < np; ++pi) {
+    const BodyPiece& piece = impl_->cover.piece(pi);
+    for (int oi = 0; oi < static_cast<int>(obstacles.size()); ++oi) {
+      const Obstacle& ob = obstacles[oi];
+      const Frame W = ob.poseAt(t);
+      const double gap_o = (W.p - piece.sphere_c).norm() - piece.sphere_r - ob.boundingRadius();
+      for (int k = 0; k < static_cast<int>(ob.parts.size()); ++k) {
+        PairDistance& pd = out.pairs[idx++];
+        const ConvexPart& cp = ob.parts[k];
+        const Eigen::Vector3d pc = W * cp.pose.p;
+        const double rp = cp.bounding_radius > 0.0 ? cp.bounding_radius : computePartBoundingRadius(cp);
+        const double gap = gap_o > cutoff ? gap_o : (pc - piece.sphere_c).norm() - piece.sphere_r - rp;
+        if (gap > cutoff) {
+          pd.piece = pi;
+          pd.segment = piece.segment;
+          pd.obstacle = oi;
+          pd.part = k;
+          pd.culled = true;
+          pd.trusted = true;
+          pd.distance = gap;
+          Eigen::Vector3d u = pc - piece.sphere_c;
+          u = u.squaredNorm() > 0.0 ? Eigen::Vector3d(u.normalized()) : Eigen::Vector3d::UnitZ();
+          pd.normal = u;
+          pd.point_on_body = piece.sphere_c + piece.sphere_r * u;
+          pd.point_on_obstacle = pc - rp * u;
+          if (gradients) {
+            if (pd.gradient.size() != model.numJoints()) pd.gradient.resize(model.numJoints());
+            pd.gradient.setZero();
+          }
+          pd.ddt = gradients ? u.dot(ob.velocityAt(t)) : 0.0;
+        } else {
+          pairDistance(model, data, pi, obstacles, oi, k, t, gradients, chart, pd);
+        }
+        if (pd.distance < out.min_distance) {
+          out.min_distance = pd.distance;
+          out.min_pair = static_cast<int>(idx - 1);
+        }
+      }
+    }
+  }
+  if (out.min_pair < 0) out.min_distance = std::numeric_limits<double>::infinity();
+}
+
+}  // namespace continuum_avoidance
