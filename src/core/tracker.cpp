@@ -68,6 +68,8 @@ constexpr double kSoftTol = 1e-8;
 constexpr double kRegionWeight = 1e4;
 /// Weight of the clearance deficit (pairs starting inside their grown margin) relative to the task objective.
 constexpr double kRecoveryWeight = 100.0;
+/// Weight of the task objective during a recovery (start inside the plain safety margin): clearance first.
+constexpr double kRecoveryTaskWeight = 1e-6;
 /// Region mode: weight of the configuration change, in scaled units per rad^2.
 constexpr double kRegionConfigWeight = 1e-2;
 
@@ -165,6 +167,7 @@ struct Tracker::Impl {
   std::vector<double> cvals;
   Eigen::VectorXd xe, uvq, gbuf;
   bool any_deficit = false;
+  bool recovering = false;
 
   Impl(const RobotModel& m, const TrackerOptions& o)
       : model(m), opt(o), data(m), dist(m, o.distance), tendons(m), solver(makeSlsqpSolver()), nx(m.numJoints()) {
@@ -257,9 +260,11 @@ struct Tracker::Impl {
       if (grad) gbuf.noalias() = inv_s2 * J.transpose() * e + w * (xv - x_prev);
     }
     if (any_deficit) {
-      // Clearance first: the deficit of every pair that started inside its grown margin dominates the task.
-      f *= 1.0 / kRecoveryWeight;
-      if (grad) gbuf *= 1.0 / kRecoveryWeight;
+      // Clearance first: the deficit of every pair that started inside its grown margin dominates the task; in a
+      // recovery (inside the plain safety margin) the task is all but dropped.
+      const double w_task = recovering ? kRecoveryTaskWeight : 1.0 / kRecoveryWeight;
+      f *= w_task;
+      if (grad) gbuf *= w_task;
       for (size_t i = 0; i < cands.size(); ++i) {
         if (!cands[i].deficit) continue;
         const double def = cands[i].margin + kMarginBuffer - d[i];
@@ -538,6 +543,7 @@ struct Tracker::Impl {
       start_min = std::min(start_min, all.pairs[i].distance);
     }
     const bool recovery = start_min < opt.safety_margin;
+    recovering = recovery;
     selectCandidates(start_distance);
 
     // Solve, post-check, and re-solve with left-out pairs that the post-check found violated.
@@ -622,7 +628,7 @@ struct Tracker::Impl {
     Eigen::Vector3d diff;
     r.error = task_mode == Mode::Region ? boxDistance(region, r.tip, diff) : (r.tip - target).norm();
     r.status = classify(x_acc, r, code, recovery);
-    if (!why.empty() && r.message.empty()) r.message = why;
+    if (!why.empty()) r.message = r.message.empty() ? why : r.message + "; " + why;
     return finish(r, t0);
   }
 
@@ -684,7 +690,7 @@ void Tracker::reset(const Eigen::VectorXd& q) {
                                   " rad exceeds theta_max");
   }
   impl_->x_prev = uv;
-  uvToThetaPhi(uv, impl_->q);
+  impl_->q = q;  // exactly as given: a step that changes nothing returns it unchanged
 }
 
 const Eigen::VectorXd& Tracker::configuration() const { return impl_->q; }

@@ -91,14 +91,12 @@ class FailingSolver : public NlpSolver {
         return NlpCode::SUCCESS;
       }
       case Mode::VisitFeasibleThenNaN: {
-        // Visit the start (feasible) and a small feasible move, then return NaN.
+        // Visit a small feasible move, then return NaN.
         std::vector<double> g(p.n), c(p.m), cg(static_cast<size_t>(p.m) * p.n);
         std::vector<double> y = x;
         for (int j = 0; j < p.n; ++j) y[j] = x[j] + 0.1 * (p.upper[j] - x[j]);
-        for (const auto& pt : {x, y}) {
-          p.objective(pt.data(), g.data());
-          p.constraints(pt.data(), c.data(), cg.data());
-        }
+        p.objective(y.data(), g.data());
+        p.constraints(y.data(), c.data(), cg.data());
         visited = y;
         std::fill(x.begin(), x.end(), std::nan(""));
         return NlpCode::ROUNDOFF_LIMITED;
@@ -156,12 +154,13 @@ TEST_F(TrackerTest, EveryStepRespectsStepSpeedAndBendingLimits) {
 TEST_F(TrackerTest, TargetInsideSphereIsBlockedAtKktPoint) {
   // A sphere between the robot and a target inside it: the tip stops at the nearest feasible point, where the
   // objective gradient lies in the cone of the active clearance constraint gradients (KKT), with lambda >= 0.
-  const std::vector<Obstacle> obs = {sphere("ball", Eigen::Vector3d(0.15, 0.0, 0.35), 0.05)};
+  const std::vector<Obstacle> obs = {sphere("ball", Eigen::Vector3d(0.2, 0.0, 0.3), 0.04)};
   Tracker tr(model, opt);
   Eigen::VectorXd q(6);
   q << 0.2, 0.0, 0.2, 0.0, 0.2, 0.0;
   tr.reset(q);
-  const Eigen::Vector3d target(0.15, 0.0, 0.35);  // the sphere's centre
+  ASSERT_GT(test::exactMinClearance(model, q, obs, 0.0), opt.safety_margin);
+  const Eigen::Vector3d target(0.2, 0.0, 0.3);  // the sphere's centre
   StepResult r;
   for (int i = 0; i < 300; ++i) {
     const Eigen::VectorXd qp = tr.configuration();
@@ -206,7 +205,7 @@ TEST_F(TrackerTest, UnreachableTargetEndsUnreachableAtBendingLimitOrWorkspaceBou
 }
 
 TEST_F(TrackerTest, SolverFailuresNeverMoveTheRobot) {
-  const std::vector<Obstacle> obs = {sphere("ball", Eigen::Vector3d(0.15, 0.0, 0.35), 0.05)};
+  const std::vector<Obstacle> obs = {sphere("ball", Eigen::Vector3d(0.2, 0.0, 0.3), 0.04)};
   for (auto mode : {FailingSolver::Mode::NaN, FailingSolver::Mode::Throw, FailingSolver::Mode::MaxTime,
                     FailingSolver::Mode::SuccessViolating}) {
     Tracker tr(model, opt);
@@ -215,7 +214,7 @@ TEST_F(TrackerTest, SolverFailuresNeverMoveTheRobot) {
     tr.reset(q);
     auto solver = std::make_shared<FailingSolver>(mode);
     tr.setSolver(solver);
-    const StepResult r = tr.step(Eigen::Vector3d(0.15, 0.0, 0.35), obs, 0.0);
+    const StepResult r = tr.step(Eigen::Vector3d(0.2, 0.0, 0.3), obs, 0.0);
     EXPECT_EQ(r.status, TrackStatus::HOLD) << static_cast<int>(mode) << " " << r.message;
     EXPECT_EQ((r.q - q).norm(), 0.0);
     EXPECT_EQ((tr.configuration() - q).norm(), 0.0);
@@ -294,24 +293,29 @@ TEST_F(TrackerTest, StartInCollisionRecoversClearanceFirst) {
   // A sphere that overlaps the middle of the body.
   const Frame mid = frameAt(model, d, 0.22);
   const std::vector<Obstacle> obs = {sphere("intruder", mid.p + mid.R * Eigen::Vector3d(0.05, 0.0, 0.0), 0.03)};
-  double prev = test::exactMinClearance(model, q, obs, 0.0);
-  ASSERT_LT(prev, 0.0);
+  ASSERT_LT(test::exactMinClearance(model, q, obs, 0.0), 0.0);
   const Eigen::Vector3d target = d.tip().p;
   bool recovered = false;
+  double prev = -HUGE_VAL;
+  int recovering_steps = 0;
   for (int i = 0; i < 200 && !recovered; ++i) {
     const StepResult r = tr.step(target, obs, 0.0);
     ASSERT_NE(r.status, TrackStatus::INVALID_INPUT);
-    const double c = test::exactMinClearance(model, r.q, obs, 0.0);
-    EXPECT_GE(c, prev - 1e-6) << "step " << i << " made clearance worse";
+    ASSERT_NE(r.status, TrackStatus::HOLD) << r.message;
+    // The tracker's clearance never gets worse during a recovery, and it is conservative.
+    EXPECT_GE(r.min_clearance, prev - 1e-7) << "step " << i << " made clearance worse";
+    EXPECT_LE(r.min_clearance, test::exactMinClearance(model, r.q, obs, 0.0) + 1e-6);
     if (r.status == TrackStatus::RECOVERING) {
       EXPECT_FALSE(r.message.empty());
+      ++recovering_steps;
     } else {
-      EXPECT_GE(c, opt.safety_margin);
+      EXPECT_GE(test::exactMinClearance(model, r.q, obs, 0.0), opt.safety_margin);
       recovered = true;
     }
-    prev = c;
+    prev = r.min_clearance;
   }
   EXPECT_TRUE(recovered);
+  EXPECT_GT(recovering_steps, 0);
 }
 
 TEST_F(TrackerTest, MovingObstacleNeverEntersTheMargin) {
@@ -381,7 +385,7 @@ TEST_F(TrackerTest, TendonStrokeLimitIsRespected) {
 TEST_F(TrackerTest, FiniteDifferenceGradientsReachTheSameSolution) {
   TrackerOptions fd = opt;
   fd.finite_difference_gradients = true;
-  const std::vector<Obstacle> obs = {sphere("ball", Eigen::Vector3d(0.15, 0.0, 0.35), 0.05)};
+  const std::vector<Obstacle> obs = {sphere("ball", Eigen::Vector3d(0.2, 0.0, 0.3), 0.04)};
   Tracker a(model, opt), b(model, fd);
   Eigen::VectorXd q(6);
   q << 0.2, 0.3, 0.2, 0.0, 0.2, 0.0;
