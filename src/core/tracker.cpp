@@ -560,16 +560,29 @@ struct Tracker::Impl {
       have_best = false;
       best_f = HUGE_VAL;
       double f = 0.0;
+      bool failed = false;
       try {
         code = solver->solve(problem, xs, f);
+        // Hard failures say nothing about x (it may be the untouched start): only the best feasible iterate counts.
+        failed = code == NlpCode::FAILURE || code == NlpCode::INVALID_ARGS || code == NlpCode::OUT_OF_MEMORY ||
+                 code == NlpCode::FORCED_STOP;
+        if (failed) why = "solver failed with NLopt code " + std::to_string(static_cast<int>(code));
       } catch (const std::exception& e) {
         code = NlpCode::FAILURE;
+        failed = true;
         why = std::string("solver threw: ") + e.what();
       } catch (...) {
         code = NlpCode::FAILURE;
+        failed = true;
         why = "solver threw an unknown exception";
       }
-      ck = postCheck(xs, start_distance, start_untrusted);
+      if (failed) {
+        ck = Check();
+        ck.why = why;
+        why.clear();
+      } else {
+        ck = postCheck(xs, start_distance, start_untrusted);
+      }
       if (ck.ok) {
         x_acc = xs;
         accepted = true;
