@@ -64,8 +64,8 @@ constexpr double kScale = 0.01;
 constexpr double kMarginBuffer = 2e-6;
 /// Tolerance [m] by which a pair that starts inside its (grown) margin may end below its start distance.
 constexpr double kSoftTol = 1e-8;
-/// Weight of the distance-to-region penalty in region mode (relative to the tip-change term).
-constexpr double kRegionWeight = 1e4;
+/// Region mode, tip outside the region: it is brought in toward the region shrunk by this much [m] on every side.
+constexpr double kRegionInset = 1e-3;
 /// Weight of the clearance deficit (pairs starting inside their grown margin) relative to the task objective.
 constexpr double kRecoveryWeight = 100.0;
 /// Weight of the task objective during a recovery (start inside the plain safety margin): clearance first.
@@ -145,7 +145,7 @@ struct Tracker::Impl {
   std::vector<Candidate> cands;
   std::vector<double> obstacle_margin;  // per obstacle: margin + |v| dt
   NlpProblem problem;
-  int n_joint = 0, n_stroke = 0;
+  int n_joint = 0, n_stroke = 0, n_region = 0;
 
   // Evaluation cache (shared by the objective and constraint callbacks at the same x).
   std::vector<double> cache_x;
@@ -247,12 +247,10 @@ struct Tracker::Impl {
     const double inv_s2 = 1.0 / (kScale * kScale);
     double f = 0.0;
     if (mode == Mode::Region) {
+      // Least change of configuration and tip position; the region itself is a hard constraint.
       const Eigen::Vector3d dp = tip - tip_prev;
-      Eigen::Vector3d diff;
-      const double dr = boxDistance(region, tip, diff);
-      f = 0.5 * kRegionConfigWeight * (xv - x_prev).squaredNorm() + 0.5 * inv_s2 * dp.squaredNorm() +
-          0.5 * kRegionWeight * inv_s2 * dr * dr;
-      if (grad) gbuf.noalias() = kRegionConfigWeight * (xv - x_prev) + inv_s2 * J.transpose() * (dp + kRegionWeight * diff);
+      f = 0.5 * kRegionConfigWeight * (xv - x_prev).squaredNorm() + 0.5 * inv_s2 * dp.squaredNorm();
+      if (grad) gbuf.noalias() = kRegionConfigWeight * (xv - x_prev) + inv_s2 * J.transpose() * dp;
     } else {
       const Eigen::Vector3d e = tip - aim;
       const double w = opt.regularization * inv_s2;
@@ -307,6 +305,19 @@ struct Tracker::Impl {
       }
       ++row;
     }
+    if (n_region > 0) {
+      const Eigen::Vector3d lo = region.center - 0.5 * region.size, hi = region.center + 0.5 * region.size;
+      for (int a = 0; a < 3; ++a) {
+        c[row] = (tip[a] - hi[a]) / kScale;
+        c[row + 1] = (lo[a] - tip[a]) / kScale;
+        if (grad)
+          for (int j = 0; j < nx; ++j) {
+            grad[row * nx + j] = J(a, j) / kScale;
+            grad[(row + 1) * nx + j] = -J(a, j) / kScale;
+          }
+        row += 2;
+      }
+    }
     if (n_stroke > 0) {
       const Eigen::MatrixXd& A = tendons.uvMatrix();
       for (int i = 0; i < tendons.numTendons(); ++i) {
@@ -334,7 +345,8 @@ struct Tracker::Impl {
     n_joint = n;
     n_stroke = opt.tendon_stroke > 0.0 ? 2 * tendons.numTendons() : 0;
     problem.n = nx;
-    problem.m = nc + n_joint + 1 + n_stroke;
+    n_region = mode == Mode::Region ? 6 : 0;
+    problem.m = nc + n_joint + 1 + n_region + n_stroke;
     problem.lower.resize(nx);
     problem.upper.resize(nx);
     for (int k = 0; k < n; ++k)
@@ -515,6 +527,17 @@ struct Tracker::Impl {
       return finish(r, t0);
     }
 
+    // Region mode with the tip outside the region: bring it in like a point target (the nearest point of the region
+    // shrunk by kRegionInset), so that the region constraints never start infeasible.
+    const bool region_task = mode == Mode::Region;
+    if (region_task) {
+      Eigen::Vector3d diff;
+      if (boxDistance(region, tip_prev, diff) > 0.0) {
+        const Eigen::Vector3d half = (0.5 * region.size.array() - kRegionInset).max(0.0).matrix();
+        target = tip_prev.cwiseMax(region.center - half).cwiseMin(region.center + half);
+        mode = Mode::Point;
+      }
+    }
     // A target beyond the tip-speed limit is approached along the straight line: the objective aims at the point
     // max_tip_speed * dt toward it (the speed constraint stays), which keeps the NLP well conditioned.
     aim = target;
@@ -613,7 +636,6 @@ struct Tracker::Impl {
       }
     }
     r.nlopt_result = static_cast<int>(code);
-    const Mode task_mode = mode;
 
     if (!accepted) {
       // Hold the previous configuration; report its clearance.
@@ -624,7 +646,7 @@ struct Tracker::Impl {
       r.message = "no acceptable solution (" + why + "): previous configuration kept";
       r.min_clearance = all.min_pair >= 0 ? all.min_distance : HUGE_VAL;
       if (all.min_pair >= 0) r.closest_obstacle = obs[all.pairs[all.min_pair].obstacle].name;
-      r.error = task_mode == Mode::Region ? [&] { Eigen::Vector3d df; return boxDistance(region, tip_prev, df); }()
+      r.error = region_task ? [&] { Eigen::Vector3d df; return boxDistance(region, tip_prev, df); }()
                                           : (tip_prev - target).norm();
       return finish(r, t0);
     }
@@ -639,7 +661,7 @@ struct Tracker::Impl {
     r.min_clearance = ck.closest >= 0 ? ck.min_clearance : HUGE_VAL;
     if (ck.closest >= 0) r.closest_obstacle = obs[ck.closest].name;
     Eigen::Vector3d diff;
-    r.error = task_mode == Mode::Region ? boxDistance(region, r.tip, diff) : (r.tip - target).norm();
+    r.error = region_task ? boxDistance(region, r.tip, diff) : (r.tip - target).norm();
     r.status = classify(x_acc, r, code, recovery);
     if (!why.empty()) r.message = r.message.empty() ? why : r.message + "; " + why;
     return finish(r, t0);
