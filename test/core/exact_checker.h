@@ -60,13 +60,11 @@ inline double exactMinClearance(const RobotModel& model, const Eigen::VectorXd& 
     const Frame F = frameAt(model, data, s);
     const double r = model.segment(model.segmentAt(s)).disk_radius;
     for (const Obstacle& o : obs) {
-      // Cheap reject: the centre is far from every part's bounding sphere.
-      const double dc = (F.p - o.poseAt(t).p).norm() - o.boundingRadius() - r;
-      if (dc > 0.05) {
-        best = std::min(best, dc);
-        continue;
-      }
-      best = std::min(best, exactObstacleDistance(o, t, F.p));
+      // The signed distance is 1-Lipschitz: no point of this disk is closer than sdf(centre) - r, so a disk whose
+      // bound cannot lower the minimum found so far is skipped.
+      const double dc = exactObstacleDistance(o, t, F.p);
+      if (dc - r >= best) continue;
+      best = std::min(best, dc);
       for (double frac : {1.0, 2.0 / 3.0, 1.0 / 3.0})
         for (int k = 0; k < 48; ++k) {
           const double a = 2 * M_PI * k / 48;
