@@ -7,6 +7,8 @@
 #  - cylinder positions and axes: two vertical cylinders standing on either side of the body (their surfaces 0.1 m
 #    from the base axis), so that the body is squeezed between them as it swings around the sphere.
 #  - 600 targets per lap at dt = 0.01 s (about 0.14 m/s).
+#  - initial configuration: found by sampling for a start clear of every obstacle near the first target (a straight
+#    start would be inside the ball).
 name: sim2a_multiple_obstacles
 description: "Sim 2a: sphere and two cylinders; tilted circle around the sphere"
 robot: ../robot.yaml
@@ -14,7 +16,7 @@ robot_base: {position: [0.24, 0.24, -0.15], rpy: [0, 0, 0]}
 dt: 0.01
 safety_margin: 0.005
 limits: {max_step: 0.05, max_tip_speed: 0.5}
-initial_configuration: [0.3, 3.14159, 0.3, 0.0, 0.3, 0.0]
+initial_configuration: [0.329, 2.355, 0.068, 0.437, 1.309, -2.025]   # clear of all obstacles (>= 15 mm), tip 16 mm from the first target
 trajectory:
   type: circle
   center: [0.24, 0.24, 0.16]
