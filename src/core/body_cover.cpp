@@ -1,5 +1,6 @@
 #include "continuum_avoidance/core/body_cover.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -27,28 +28,92 @@ double grownRadius(double r, double L, int k, double theta, double* dr_dtheta) {
   return r + L * A + r * h;
 }
 
+namespace {
+double diskDistance(const RobotModel& model, const KinematicsData& data, int s, double f, const Eigen::Vector3d& x) {
+  const SegmentParams& sp = model.segment(s);
+  Frame local;
+  segmentLocalFrame(sp.length, f, data.seg[s].u, data.seg[s].v, local, nullptr, nullptr);
+  const Frame& B = s == 0 ? data.base : data.seg[s - 1].end;
+  const Eigen::Vector3d c = B.R * local.p + B.p;
+  const Eigen::Vector3d t = B.R * local.R.col(2);
+  const Eigen::Vector3d q = x - c;
+  const double h = q.dot(t);
+  const double radial = (q - h * t).norm();
+  return std::hypot(h, std::max(radial - sp.disk_radius, 0.0));
+}
+}  // namespace
+
+double exactTubeDistance(const RobotModel& model, const KinematicsData& data, const Eigen::Vector3d& x, int samples) {
+  double best = std::numeric_limits<double>::infinity();
+  for (int s = 0; s < model.numSegments(); ++s) {
+    int bi = 0;
+    double bd = std::numeric_limits<double>::infinity();
+    for (int i = 0; i <= samples; ++i) {
+      const double d = diskDistance(model, data, s, static_cast<double>(i) / samples, x);
+      if (d < bd) bd = d, bi = i;
+    }
+    // Golden-section refinement on the bracketing interval.
+    double a = std::max(0.0, (bi - 1.0) / samples), b = std::min(1.0, (bi + 1.0) / samples);
+    const double g = 0.5 * (std::sqrt(5.0) - 1.0);
+    double c = b - g * (b - a), d = a + g * (b - a);
+    double fc = diskDistance(model, data, s, c, x), fd = diskDistance(model, data, s, d, x);
+    for (int it = 0; it < 60; ++it) {
+      if (fc < fd) {
+        b = d, d = c, fd = fc, c = b - g * (b - a), fc = diskDistance(model, data, s, c, x);
+      } else {
+        a = c, c = d, fc = fd, d = a + g * (b - a), fd = diskDistance(model, data, s, d, x);
+      }
+    }
+    best = std::min({best, bd, fc, fd});
+  }
+  return best;
+}
+
+namespace {
+/// atan2 to about 1e-5 rad (octant reduction + odd polynomial); only used to pick a polygon vertex, which is then
+/// checked against its two neighbours, so the support point is exact.
+inline double fastAtan2(double y, double x) {
+  const double ax = std::abs(x), ay = std::abs(y);
+  const double mx = std::max(ax, ay), mn = std::min(ax, ay);
+  if (!(mx > 0.0)) return 0.0;
+  const double a = mn / mx, s = a * a;
+  double r = ((-0.0464964749 * s + 0.15931422) * s - 0.327622764) * s * a + a;
+  if (ay > ax) r = 0.5 * M_PI - r;
+  if (x < 0.0) r = M_PI - r;
+  return y < 0.0 ? -r : r;
+}
+}  // namespace
+
 int PieceShape::support(const Eigen::Vector3d& d, Eigen::Vector3d& out) const {
   const BodyPiece& p = *piece;
+  const double step = m / (2.0 * M_PI);
   int best_id = 0;
   double best = -std::numeric_limits<double>::infinity();
   for (int a = 0; a < 2; ++a) {
     const CrossSection& cs = p.cs[a];
     const double x = d.dot(cs.e1), y = d.dot(cs.e2);
-    int bj = 0;
-    double bv = -std::numeric_limits<double>::infinity();
-    for (int j = 0; j < m; ++j) {
-      const double val = cos_psi[j] * x + sin_psi[j] * y;
-      if (val > bv) bv = val, bj = j;
-    }
+    // The regular polygon's best vertex is the one nearest in angle to (x, y): O(1) instead of a scan.
+    double jf = std::floor(fastAtan2(y, x) * step + 0.5);  // in [-m/2, m/2]
+    if (!(jf >= -m && jf <= m)) jf = 0.0;                   // non-finite direction: any vertex, never out of range
+    int j = static_cast<int>(jf);
+    if (j < 0) j += m;
+    if (j >= m) j -= m;
+    const int jm = j == 0 ? m - 1 : j - 1, jp = j + 1 == m ? 0 : j + 1;
+    double bv = cos_psi[j] * x + sin_psi[j] * y;
+    const double vm = cos_psi[jm] * x + sin_psi[jm] * y, vp = cos_psi[jp] * x + sin_psi[jp] * y;
+    if (vm > bv) bv = vm, j = jm;
+    if (vp > bv) bv = vp, j = jp;
     const double h = d.dot(cs.c) + p.R * bv;
-    if (h > best) best = h, best_id = a * m + bj;
+    if (h > best) best = h, best_id = a * m + j;
   }
-  out = vertex(best_id);
+  const int a = best_id >= m ? 1 : 0, j = best_id - a * m;
+  const CrossSection& cs = p.cs[a];
+  out = cs.c + p.R * (cos_psi[j] * cs.e1 + sin_psi[j] * cs.e2);
   return best_id;
 }
 
 Eigen::Vector3d PieceShape::vertex(int id) const {
-  const int a = id / m, j = id % m;
+  const int a = id >= m ? 1 : 0, j = id - a * m;
   const CrossSection& cs = piece->cs[a];
   return cs.c + piece->R * (cos_psi[j] * cs.e1 + sin_psi[j] * cs.e2);
 }

@@ -1,5 +1,6 @@
 #include "continuum_avoidance/core/distance.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -50,6 +51,9 @@ struct DistanceEvaluator::Impl {
   unsigned stamp = 1;
   mutable std::vector<CrossSectionDerivatives> deriv;
   mutable std::vector<unsigned> deriv_stamp;
+  mutable std::vector<Frame> obstacle_pose;
+  mutable std::vector<double> obstacle_radius;
+  mutable std::vector<Eigen::Vector3d> obstacle_velocity;
 
   const CrossSectionDerivatives& derivatives(const RobotModel& model, const KinematicsData& data, int piece,
                                              int end) const {
@@ -84,7 +88,7 @@ struct DistanceEvaluator::Impl {
     Eigen::Vector3d M[2] = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
     Eigen::Vector3d xb = Eigen::Vector3d::Zero();
     for (int i = 0; i < r.size; ++i) {
-      const int a = r.id_a[i] / m;
+      const int a = r.id_a[i] >= m ? 1 : 0;
       const Eigen::Vector3d v = sh.vertex(r.id_a[i]);
       lam[a] += r.lambda[i];
       M[a] += r.lambda[i] * (v - p.cs[a].c);
@@ -142,6 +146,10 @@ void DistanceEvaluator::pieceBoundingSphere(int piece, Eigen::Vector3d& center, 
 void DistanceEvaluator::pairDistance(const RobotModel& model, KinematicsData& data, int piece,
                                      const std::vector<Obstacle>& obstacles, int obstacle, int part, double t,
                                      bool gradient, Chart chart, PairDistance& out) const {
+  // Warm start: if `out` holds this same pair's previous narrow-phase result, start GJK from its normal.
+  const bool warm = out.piece == piece && out.obstacle == obstacle && out.part == part && !out.culled &&
+                    out.trusted && out.distance > 0.0;
+  const Eigen::Vector3d warm_dir = out.normal;
   out.piece = piece;
   out.obstacle = obstacle;
   out.part = part;
@@ -165,7 +173,7 @@ void DistanceEvaluator::pairDistance(const RobotModel& model, KinematicsData& da
   PartShape B;
   B.set(cp, ob.poseAt(t) * cp.pose);
   const PieceShape A = impl_->cover.shape(piece);
-  const gjk::SignedResult r = gjk::signedDistance(A, 0.0, B, B.radius, impl_->gopt);
+  const gjk::SignedResult r = gjk::signedDistance(A, 0.0, B, B.radius, impl_->gopt, warm ? &warm_dir : nullptr);
   out.segment = A.piece->segment;
   out.trusted = r.trusted;
   out.distance = r.distance;
@@ -186,6 +194,16 @@ void DistanceEvaluator::pairDistance(const RobotModel& model, KinematicsData& da
   }
 }
 
+namespace {
+/// Distance from point x to segment [a, b].
+double pointSegmentDistance(const Eigen::Vector3d& x, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  const Eigen::Vector3d ab = b - a;
+  const double L2 = ab.squaredNorm();
+  const double t = L2 > 0.0 ? std::clamp((x - a).dot(ab) / L2, 0.0, 1.0) : 0.0;
+  return (a + t * ab - x).norm();
+}
+}  // namespace
+
 void DistanceEvaluator::allPairs(const RobotModel& model, KinematicsData& data, const std::vector<Obstacle>& obstacles,
                                  double t, bool gradients, Chart chart, DistanceResult& out) const {
   size_t parts = 0;
@@ -196,19 +214,35 @@ void DistanceEvaluator::allPairs(const RobotModel& model, KinematicsData& data, 
   out.min_distance = std::numeric_limits<double>::infinity();
   out.min_pair = -1;
   const double cutoff = options_.broad_phase_cutoff;
+  // Per-obstacle data of this call (pose at t, bounding radius, velocity): buffers grow once, then are reused.
+  auto& poses = impl_->obstacle_pose;
+  auto& radii = impl_->obstacle_radius;
+  auto& vel = impl_->obstacle_velocity;
+  if (poses.size() < obstacles.size()) poses.resize(obstacles.size()), radii.resize(obstacles.size()), vel.resize(obstacles.size());
+  for (size_t o = 0; o < obstacles.size(); ++o) {
+    poses[o] = obstacles[o].poseAt(t);
+    radii[o] = obstacles[o].boundingRadius();
+    vel[o] = gradients ? obstacles[o].velocityAt(t) : Eigen::Vector3d::Zero();
+  }
   size_t idx = 0;
   for (int pi = 0; pi < np; ++pi) {
     const BodyPiece& piece = impl_->cover.piece(pi);
     for (int oi = 0; oi < static_cast<int>(obstacles.size()); ++oi) {
       const Obstacle& ob = obstacles[oi];
-      const Frame W = ob.poseAt(t);
-      const double gap_o = (W.p - piece.sphere_c).norm() - piece.sphere_r - ob.boundingRadius();
+      const Frame& W = poses[oi];
+      // Two lower bounds: bounding spheres, then the piece's capsule (its backbone chord + R contains it).
+      double gap_o = (W.p - piece.sphere_c).norm() - piece.sphere_r - radii[oi];
+      if (gap_o <= cutoff) gap_o = std::max(gap_o, pointSegmentDistance(W.p, piece.cs[0].c, piece.cs[1].c) - piece.R - radii[oi]);
       for (int k = 0; k < static_cast<int>(ob.parts.size()); ++k) {
         PairDistance& pd = out.pairs[idx++];
         const ConvexPart& cp = ob.parts[k];
         const Eigen::Vector3d pc = W * cp.pose.p;
         const double rp = cp.bounding_radius > 0.0 ? cp.bounding_radius : computePartBoundingRadius(cp);
-        const double gap = gap_o > cutoff ? gap_o : (pc - piece.sphere_c).norm() - piece.sphere_r - rp;
+        double gap = gap_o;
+        if (gap <= cutoff && ob.parts.size() > 1) {
+          gap = (pc - piece.sphere_c).norm() - piece.sphere_r - rp;
+          if (gap <= cutoff) gap = std::max(gap, pointSegmentDistance(pc, piece.cs[0].c, piece.cs[1].c) - piece.R - rp);
+        }
         if (gap > cutoff) {
           pd.piece = pi;
           pd.segment = piece.segment;
@@ -226,7 +260,7 @@ void DistanceEvaluator::allPairs(const RobotModel& model, KinematicsData& data, 
             if (pd.gradient.size() != model.numJoints()) pd.gradient.resize(model.numJoints());
             pd.gradient.setZero();
           }
-          pd.ddt = gradients ? u.dot(ob.velocityAt(t)) : 0.0;
+          pd.ddt = gradients ? u.dot(vel[oi]) : 0.0;
         } else {
           pairDistance(model, data, pi, obstacles, oi, k, t, gradients, chart, pd);
         }
@@ -237,7 +271,6 @@ void DistanceEvaluator::allPairs(const RobotModel& model, KinematicsData& data, 
       }
     }
   }
-  if (out.min_pair < 0) out.min_distance = std::numeric_limits<double>::infinity();
 }
 
 }  // namespace continuum_avoidance

@@ -80,6 +80,12 @@ struct BodyPiece {
 /// [0, pi], k >= 2.
 double grownRadius(double r, double L, int k, double theta, double* dr_dtheta = nullptr);
 
+/// \brief Reference (slow) distance [m] from point x (world) to the EXACT tube of the configuration in `data`: the
+/// minimum over arc lengths of the distance to the disk there (0 inside). Dense sampling (`samples` per segment)
+/// then golden-section refinement; for tests and the cover-accuracy benchmark, not for the control loop.
+double exactTubeDistance(const RobotModel& model, const KinematicsData& data, const Eigen::Vector3d& x,
+                         int samples = 400);
+
 /// \brief The support function of one piece (hull of its two polygons), for gjk::distance(). Support ids are
 /// polygon * m + vertex (polygon 0 at f0, 1 at f1).
 struct PieceShape {

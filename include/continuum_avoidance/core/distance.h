@@ -25,9 +25,11 @@ namespace continuum_avoidance {
 
 /// \brief Options of the distance queries.
 struct DistanceOptions {
-  int pieces_per_segment = 8;      ///< convex pieces per segment (k, >= 2); default chosen from bench_distance
-  int polygon_sides = 16;          ///< sides m of each piece's end polygons (>= 3); default chosen from bench_distance
-  double broad_phase_cutoff = 0.1; ///< [m] pairs whose bounding spheres are farther apart than this are culled
+  int pieces_per_segment = 12;     ///< convex pieces per segment (k, >= 2); default chosen from bench_distance
+  int polygon_sides = 24;          ///< sides m of each piece's end polygons (>= 3); default chosen from bench_distance
+                                   ///< (k = 12, m = 24: the cover exceeds the exact tube by <= 0.80 mm at theta = 2)
+  double broad_phase_cutoff = 0.1; ///< [m] pairs whose bounding spheres (or piece capsule) are farther apart than
+                                   ///< this are culled
   int max_iterations = 64;         ///< GJK iteration cap
   double tolerance = 1e-9;         ///< [m] GJK convergence tolerance on the distance
 };
@@ -82,6 +84,9 @@ class DistanceEvaluator {
 
   /// \brief Exact narrow-phase signed distance of one pair at time t [s] (no culling). With `gradient`, also fills
   /// out.gradient (d/dq in `chart`) and out.ddt. `data` must be the KinematicsData given to setConfiguration().
+  /// If `out` still holds the same pair's previous (separated) result, its normal warm-starts GJK: keep one
+  /// PairDistance per pair across evaluations for the fastest queries (the result depends on it only within the
+  /// GJK tolerance).
   void pairDistance(const RobotModel& model, KinematicsData& data, int piece, const std::vector<Obstacle>& obstacles,
                     int obstacle, int part, double t, bool gradient, Chart chart, PairDistance& out) const;
 

@@ -69,51 +69,53 @@ struct Vertex {
   int ia;
 };
 
-struct Simplex {
-  Vertex v[4];
-  double lambda[4];
+/// A sub-simplex: which vertex slots (of a fixed store) and their barycentric weights.
+struct Sub {
   int n = 0;
+  int idx[4] = {0, 0, 0, 0};
+  double lambda[4] = {0, 0, 0, 0};
 };
 
-/// Closest point to the origin on the segment of simplex vertices i, j: fills out (1 or 2 vertices).
-inline void closestSegment(const Vertex& p0, const Vertex& p1, Simplex& out) {
-  const Eigen::Vector3d d = p1.w - p0.w;
-  const double dd = d.squaredNorm();
-  const double t = dd > 0.0 ? -p0.w.dot(d) / dd : 0.0;
-  if (t <= 0.0 || !(dd > 0.0)) {
-    out.n = 1, out.v[0] = p0, out.lambda[0] = 1.0;
-  } else if (t >= 1.0) {
-    out.n = 1, out.v[0] = p1, out.lambda[0] = 1.0;
-  } else {
-    out.n = 2, out.v[0] = p0, out.v[1] = p1, out.lambda[0] = 1.0 - t, out.lambda[1] = t;
-  }
-}
-
-inline Eigen::Vector3d pointOf(const Simplex& s) {
-  Eigen::Vector3d p = s.lambda[0] * s.v[0].w;
-  for (int i = 1; i < s.n; ++i) p += s.lambda[i] * s.v[i].w;
+inline Eigen::Vector3d pointOf(const Vertex* V, const Sub& s) {
+  Eigen::Vector3d p = s.lambda[0] * V[s.idx[0]].w;
+  for (int i = 1; i < s.n; ++i) p += s.lambda[i] * V[s.idx[i]].w;
   return p;
 }
 
-/// Closest point to the origin on triangle (a, b, c) (Ericson, Real-Time Collision Detection, 5.1.5).
-inline void closestTriangle(const Vertex& A, const Vertex& B, const Vertex& C, Simplex& out) {
-  const Eigen::Vector3d& a = A.w;
-  const Eigen::Vector3d& b = B.w;
-  const Eigen::Vector3d& c = C.w;
+/// Closest point to the origin on the segment (V[i], V[j]).
+inline void closestSegment(const Vertex* V, int i, int j, Sub& out) {
+  const Eigen::Vector3d& p0 = V[i].w;
+  const Eigen::Vector3d d = V[j].w - p0;
+  const double dd = d.squaredNorm();
+  const double t = dd > 0.0 ? -p0.dot(d) / dd : 0.0;
+  if (t <= 0.0 || !(dd > 0.0)) {
+    out.n = 1, out.idx[0] = i, out.lambda[0] = 1.0;
+  } else if (t >= 1.0) {
+    out.n = 1, out.idx[0] = j, out.lambda[0] = 1.0;
+  } else {
+    out.n = 2, out.idx[0] = i, out.idx[1] = j, out.lambda[0] = 1.0 - t, out.lambda[1] = t;
+  }
+}
+
+/// Closest point to the origin on triangle (V[i], V[j], V[k]) (Ericson, Real-Time Collision Detection, 5.1.5).
+inline void closestTriangle(const Vertex* V, int i, int j, int k, Sub& out) {
+  const Eigen::Vector3d& a = V[i].w;
+  const Eigen::Vector3d& b = V[j].w;
+  const Eigen::Vector3d& c = V[k].w;
   const Eigen::Vector3d ab = b - a, ac = c - a;
   const double d1 = -ab.dot(a), d2 = -ac.dot(a);
   if (d1 <= 0.0 && d2 <= 0.0) {
-    out.n = 1, out.v[0] = A, out.lambda[0] = 1.0;
+    out.n = 1, out.idx[0] = i, out.lambda[0] = 1.0;
     return;
   }
   const double d3 = -ab.dot(b), d4 = -ac.dot(b);
   if (d3 >= 0.0 && d4 <= d3) {
-    out.n = 1, out.v[0] = B, out.lambda[0] = 1.0;
+    out.n = 1, out.idx[0] = j, out.lambda[0] = 1.0;
     return;
   }
   const double d5 = -ab.dot(c), d6 = -ac.dot(c);
   if (d6 >= 0.0 && d5 <= d6) {
-    out.n = 1, out.v[0] = C, out.lambda[0] = 1.0;
+    out.n = 1, out.idx[0] = k, out.lambda[0] = 1.0;
     return;
   }
   const double vc = d1 * d4 - d3 * d2;
@@ -123,53 +125,54 @@ inline void closestTriangle(const Vertex& A, const Vertex& B, const Vertex& C, S
   const double scale = ab.squaredNorm() * ac.squaredNorm();
   if (!(denom > 1e-14 * scale) || !(scale > 0.0)) {
     // Degenerate (collinear or coincident points): best of the three edges.
-    Simplex s1, s2, s3;
-    closestSegment(A, B, s1);
-    closestSegment(A, C, s2);
-    closestSegment(B, C, s3);
-    const double n1 = pointOf(s1).squaredNorm(), n2 = pointOf(s2).squaredNorm(), n3 = pointOf(s3).squaredNorm();
+    Sub s1, s2, s3;
+    closestSegment(V, i, j, s1);
+    closestSegment(V, i, k, s2);
+    closestSegment(V, j, k, s3);
+    const double n1 = pointOf(V, s1).squaredNorm(), n2 = pointOf(V, s2).squaredNorm(), n3 = pointOf(V, s3).squaredNorm();
     out = n1 <= n2 && n1 <= n3 ? s1 : (n2 <= n3 ? s2 : s3);
     return;
   }
   if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0) {
     const double t = d1 / (d1 - d3);
-    out.n = 2, out.v[0] = A, out.v[1] = B, out.lambda[0] = 1.0 - t, out.lambda[1] = t;
+    out.n = 2, out.idx[0] = i, out.idx[1] = j, out.lambda[0] = 1.0 - t, out.lambda[1] = t;
     return;
   }
   if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0) {
     const double t = d2 / (d2 - d6);
-    out.n = 2, out.v[0] = A, out.v[1] = C, out.lambda[0] = 1.0 - t, out.lambda[1] = t;
+    out.n = 2, out.idx[0] = i, out.idx[1] = k, out.lambda[0] = 1.0 - t, out.lambda[1] = t;
     return;
   }
   if (va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0) {
     const double t = (d4 - d3) / ((d4 - d3) + (d5 - d6));
-    out.n = 2, out.v[0] = B, out.v[1] = C, out.lambda[0] = 1.0 - t, out.lambda[1] = t;
+    out.n = 2, out.idx[0] = j, out.idx[1] = k, out.lambda[0] = 1.0 - t, out.lambda[1] = t;
     return;
   }
   const double v = vb / denom, w = vc / denom;
-  out.n = 3, out.v[0] = A, out.v[1] = B, out.v[2] = C;
+  out.n = 3, out.idx[0] = i, out.idx[1] = j, out.idx[2] = k;
   out.lambda[0] = 1.0 - v - w, out.lambda[1] = v, out.lambda[2] = w;
 }
 
-/// Closest point to the origin on a tetrahedron; returns false if the origin is inside (out untouched).
-inline bool closestTetrahedron(const Vertex* V, Simplex& out) {
+/// Closest point to the origin on the tetrahedron of slots s[0..3]; returns false if the origin is inside.
+inline bool closestTetrahedron(const Vertex* V, const int* s, Sub& out) {
   static const int faces[4][4] = {{0, 1, 2, 3}, {0, 2, 3, 1}, {0, 3, 1, 2}, {1, 3, 2, 0}};
-  const double vol = (V[1].w - V[0].w).cross(V[2].w - V[0].w).dot(V[3].w - V[0].w);
+  const Eigen::Vector3d& w0 = V[s[0]].w;
+  const double vol = (V[s[1]].w - w0).cross(V[s[2]].w - w0).dot(V[s[3]].w - w0);
   double scale = 0.0;
-  for (int i = 1; i < 4; ++i) scale = std::max(scale, (V[i].w - V[0].w).squaredNorm());
+  for (int i = 1; i < 4; ++i) scale = std::max(scale, (V[s[i]].w - w0).squaredNorm());
   const bool degenerate = !(std::abs(vol) > 1e-12 * scale * std::sqrt(scale));
   double best = std::numeric_limits<double>::infinity();
   bool any = false;
   for (const auto& f : faces) {
-    const Vertex &a = V[f[0]], &b = V[f[1]], &c = V[f[2]], &d = V[f[3]];
-    const Eigen::Vector3d n = (b.w - a.w).cross(c.w - a.w);
-    const double sp = -n.dot(a.w), sd = n.dot(d.w - a.w);
+    const Eigen::Vector3d &a = V[s[f[0]]].w, &b = V[s[f[1]]].w, &c = V[s[f[2]]].w, &d = V[s[f[3]]].w;
+    const Eigen::Vector3d n = (b - a).cross(c - a);
+    const double sp = -n.dot(a), sd = n.dot(d - a);
     if (!degenerate && !(sp * sd < 0.0)) continue;  // origin on the same side as d: not this face
-    Simplex s;
-    closestTriangle(a, b, c, s);
-    const double dist = pointOf(s).squaredNorm();
+    Sub t;
+    closestTriangle(V, s[f[0]], s[f[1]], s[f[2]], t);
+    const double dist = pointOf(V, t).squaredNorm();
     any = true;
-    if (dist < best) best = dist, out = s;
+    if (dist < best) best = dist, out = t;
   }
   return any;
 }
@@ -180,18 +183,18 @@ inline bool closestTetrahedron(const Vertex* V, Simplex& out) {
 /// center_b - center_a; any non-zero vector works).
 template <class ShapeA, class ShapeB>
 Result distance(const ShapeA& A, const ShapeB& B, const Eigen::Vector3d& dir0, const Options& opt) {
-  using detail::Simplex;
+  using detail::Sub;
   using detail::Vertex;
   Result res;
-  Simplex s, trial;
+  Vertex V[4];  // vertex store; `cur` says which slots form the current simplex
+  Sub cur;
   Eigen::Vector3d d = dir0;
   if (!(d.squaredNorm() > 0.0) || !d.allFinite()) d = Eigen::Vector3d::UnitX();
-  Vertex first;
-  first.ia = A.support(d, first.a);
-  B.support(-d, first.b);
-  first.w = first.b - first.a;
-  s.n = 1, s.v[0] = first, s.lambda[0] = 1.0;
-  Eigen::Vector3d v = first.w;
+  V[0].ia = A.support(d, V[0].a);
+  B.support(-d, V[0].b);
+  V[0].w = V[0].b - V[0].a;
+  cur.n = 1, cur.idx[0] = 0, cur.lambda[0] = 1.0;
+  Eigen::Vector3d v = V[0].w;
   double vv = v.squaredNorm();
   double lower = 0.0;
   bool converged = false, overlap = false;
@@ -202,7 +205,14 @@ Result distance(const ShapeA& A, const ShapeB& B, const Eigen::Vector3d& dir0, c
       break;
     }
     const double vn = std::sqrt(vv);
-    Vertex w;
+    // A free slot for the new support point.
+    int slot = 0;
+    for (bool used = true; used; ++slot) {
+      used = false;
+      for (int i = 0; i < cur.n; ++i) used = used || cur.idx[i] == slot;
+      if (!used) break;
+    }
+    Vertex& w = V[slot];
     w.ia = A.support(v, w.a);
     B.support(-v, w.b);
     w.w = w.b - w.a;
@@ -212,40 +222,39 @@ Result distance(const ShapeA& A, const ShapeB& B, const Eigen::Vector3d& dir0, c
       break;
     }
     bool duplicate = false;
-    for (int i = 0; i < s.n; ++i) duplicate = duplicate || (s.v[i].w - w.w).squaredNorm() <= 1e-28;
+    for (int i = 0; i < cur.n; ++i) duplicate = duplicate || (V[cur.idx[i]].w - w.w).squaredNorm() <= 1e-28;
     if (duplicate) break;  // no new support point: GJK cannot progress
-    trial.n = s.n + 1;
-    for (int i = 0; i < s.n; ++i) trial.v[i] = s.v[i];
-    trial.v[s.n] = w;
-    Simplex next;
-    switch (trial.n) {
-      case 2: detail::closestSegment(trial.v[1], trial.v[0], next); break;
-      case 3: detail::closestTriangle(trial.v[2], trial.v[0], trial.v[1], next); break;
-      default:
-        if (!detail::closestTetrahedron(trial.v, next)) {
+    Sub next;
+    switch (cur.n) {
+      case 1: detail::closestSegment(V, slot, cur.idx[0], next); break;
+      case 2: detail::closestTriangle(V, slot, cur.idx[0], cur.idx[1], next); break;
+      default: {
+        const int s4[4] = {cur.idx[0], cur.idx[1], cur.idx[2], slot};
+        if (!detail::closestTetrahedron(V, s4, next)) {
           overlap = true;
-          s = trial;
-          for (int i = 0; i < 4; ++i) s.lambda[i] = 0.25;
-          break;
+          cur.n = 4;
+          for (int i = 0; i < 4; ++i) cur.idx[i] = s4[i], cur.lambda[i] = 0.25;
         }
+      }
     }
     if (overlap) break;
-    const Eigen::Vector3d vnew = detail::pointOf(next);
+    const Eigen::Vector3d vnew = detail::pointOf(V, next);
     const double vvnew = vnew.squaredNorm();
     if (!(vvnew < vv)) break;  // no decrease (rounding): keep the previous simplex
-    s = next;
+    cur = next;
     v = vnew;
     vv = vvnew;
   }
   res.iterations = it;
-  res.size = s.n;
+  res.size = cur.n;
   res.point_a.setZero();
   res.point_b.setZero();
-  for (int i = 0; i < s.n; ++i) {
-    res.point_a += s.lambda[i] * s.v[i].a;
-    res.point_b += s.lambda[i] * s.v[i].b;
-    res.id_a[i] = s.v[i].ia;
-    res.lambda[i] = s.lambda[i];
+  for (int i = 0; i < cur.n; ++i) {
+    const Vertex& x = V[cur.idx[i]];
+    res.point_a += cur.lambda[i] * x.a;
+    res.point_b += cur.lambda[i] * x.b;
+    res.id_a[i] = x.ia;
+    res.lambda[i] = cur.lambda[i];
   }
   if (overlap) {
     res.status = Status::Overlapping;
@@ -331,11 +340,15 @@ struct SignedResult {
 /// \brief Signed distance between A (+ radius ra) and B (+ radius rb): GJK on the cores, the radii subtracted
 /// (exact: the signed distance of a shape swept by a ball is the core's minus the radius); overlapping cores go to
 /// libccd's EPA, then MPR. Every output is finite for finite inputs; an untrusted result has distance <= 0.
+/// `warm_direction` (optional) is a first search direction from A toward B, e.g. the pair's previous normal.
 template <class ShapeA, class ShapeB>
-SignedResult signedDistance(const ShapeA& A, double ra, const ShapeB& B, double rb, const Options& opt) {
+SignedResult signedDistance(const ShapeA& A, double ra, const ShapeB& B, double rb, const Options& opt,
+                            const Eigen::Vector3d* warm_direction = nullptr) {
   SignedResult out;
   const Eigen::Vector3d ca = A.center(), cb = B.center();
-  const Result g = distance(A, B, cb - ca, opt);
+  // A previous normal of the same pair (from A toward B) is a good first direction: GJK then starts next to the
+  // closest points and converges in one or two iterations.
+  const Result g = distance(A, B, warm_direction && warm_direction->allFinite() ? *warm_direction : Eigen::Vector3d(cb - ca), opt);
   if (!ca.allFinite() || !cb.allFinite() || !g.point_a.allFinite() || !g.point_b.allFinite()) {
     // Non-finite shape data: never handed to libccd (its EPA does not terminate on NaN); reported as a contact.
     out.trusted = false;

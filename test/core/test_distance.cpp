@@ -1,0 +1,500 @@
+// Body cover and full-body distance: containment of the exact tube (dense points, theta = 0 and theta_max), the
+// over-approximation bound, closed forms (sphere vs straight tube, sphere vs tip disk, per-piece penetration), the
+// conservative property against the exact tube, gradients against central finite differences (both charts, and
+// d/dt), the broad phase's lower bound, degenerate inputs, option checks, and no allocation in the hot path.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+#include <random>
+
+#include "continuum_avoidance/core/body_cover.h"
+#include "continuum_avoidance/core/distance.h"
+#include "continuum_avoidance/core/errors.h"
+#include "continuum_avoidance/core/gjk.h"
+#include "test_util.h"
+
+// Counts heap allocations (for the allocation-free hot path check).
+static std::atomic<long> g_allocations{0};
+void* operator new(std::size_t n) {
+  ++g_allocations;
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+using namespace continuum_avoidance;
+
+namespace {
+std::mt19937 rng(31);
+double uni(double a, double b) { return std::uniform_real_distribution<double>(a, b)(rng); }
+Eigen::Vector3d randomVec(double s) { return Eigen::Vector3d(uni(-s, s), uni(-s, s), uni(-s, s)); }
+Eigen::Matrix3d randomRotation() {
+  Eigen::Quaterniond q(uni(-1, 1), uni(-1, 1), uni(-1, 1), uni(-1, 1));
+  return q.normalized().toRotationMatrix();
+}
+
+/// Configurations to test: straight, fully bent (theta_max, random planes), and random.
+std::vector<Eigen::VectorXd> configurations(const RobotModel& m, int n_random) {
+  std::vector<Eigen::VectorXd> qs;
+  qs.push_back(Eigen::VectorXd::Zero(m.numJoints()));
+  for (int i = 0; i < 3; ++i) {
+    Eigen::VectorXd q = test::randomConfiguration(m, rng);
+    for (int k = 0; k < m.numSegments(); ++k) q[2 * k] = m.segment(k).theta_max;
+    qs.push_back(q);
+  }
+  Eigen::VectorXd mixed = test::randomConfiguration(m, rng);
+  mixed[0] = 0.0, mixed[4] = m.segment(2).theta_max;
+  qs.push_back(mixed);
+  for (int i = 0; i < n_random; ++i) qs.push_back(test::randomConfiguration(m, rng, 0.2));
+  return qs;
+}
+
+/// Minimum signed distance over every pair (no culling).
+double minDistance(const RobotModel& m, KinematicsData& d, const DistanceEvaluator& ev, const std::vector<Obstacle>& obs,
+                   double t = 0.0) {
+  double best = std::numeric_limits<double>::infinity();
+  PairDistance pd;
+  for (int p = 0; p < ev.numPieces(); ++p)
+    for (int o = 0; o < static_cast<int>(obs.size()); ++o)
+      for (int k = 0; k < static_cast<int>(obs[o].parts.size()); ++k) {
+        ev.pairDistance(m, d, p, obs, o, k, t, false, Chart::UV, pd);
+        best = std::min(best, pd.distance);
+      }
+  return best;
+}
+
+Obstacle sphereAt(const Eigen::Vector3d& c, double r) {
+  return makeObstacle("s", {spherePart(r)}, Frame{Eigen::Matrix3d::Identity(), c});
+}
+}  // namespace
+
+TEST(BodyCover, GrownRadiusClosedFormAndDerivative) {
+  const double r = 0.032, L = 0.15;
+  EXPECT_EQ(grownRadius(r, L, 8, 0.0), r);
+  for (int k : {2, 4, 8, 12}) {
+    for (double th : {1e-9, 5e-5, 9.99e-5, 1.001e-4, 0.01, 0.5, 1.0, 2.0, M_PI}) {
+      const double rho = L / th, c = std::cos(th / (2.0 * k));
+      const double closed = (rho + r) / c - rho;
+      double dr;
+      const double g = grownRadius(r, L, k, th, &dr);
+      EXPECT_NEAR(g, closed, 1e-12 * (1.0 + rho)) << k << " " << th;
+      const double h = 1e-6;
+      const double fd = (grownRadius(r, L, k, th + h) - grownRadius(r, L, k, std::max(th - h, 0.0))) /
+                        (th + h - std::max(th - h, 0.0));
+      EXPECT_NEAR(dr, fd, 1e-7) << k << " " << th;
+      EXPECT_GE(g, r);
+    }
+  }
+}
+
+TEST(BodyCover, PiecesContainTheExactTube) {
+  const RobotModel m = test::prototype();
+  KinematicsData d(m);
+  for (int k : {2, 4, 8}) {
+    for (int sides : {6, 16}) {
+      DistanceOptions o;
+      o.pieces_per_segment = k;
+      o.polygon_sides = sides;
+      DistanceEvaluator ev(m, o);
+      long checked = 0, outside = 0;
+      double worst = 0.0;
+      for (const auto& q : configurations(m, 6)) {
+        forwardKinematics(m, d, q, true);
+        ev.setConfiguration(m, d);
+        const int ns = 240;  // arc samples over the whole robot, both ends included
+        for (int i = 0; i <= ns; ++i) {
+          const double s = m.totalLength() * i / ns;
+          const Frame F = frameAt(m, d, s);
+          const int seg = m.segmentAt(s);
+          const double f = (s - m.segmentStart(seg)) / m.segment(seg).length;
+          const int local = std::min(static_cast<int>(f * k), k - 1);
+          for (int a = 0; a < 24; ++a) {
+            for (double rad : {1.0, 0.6, 0.0}) {
+              const double psi = 2.0 * M_PI * a / 24 + 0.1;
+              const Eigen::Vector3d x =
+                  F * Eigen::Vector3d(rad * m.segment(seg).disk_radius * std::cos(psi),
+                                      rad * m.segment(seg).disk_radius * std::sin(psi), 0.0);
+              double best = std::numeric_limits<double>::infinity();
+              // The piece that holds arc s, and its neighbours (points on a cut plane belong to both).
+              for (int dp = -1; dp <= 1; ++dp) {
+                const int piece = seg * k + local + dp;
+                if (piece < 0 || piece >= ev.numPieces()) continue;
+                const auto r = gjk::distance(ev.cover().shape(piece), gjk::PointShape{x}, Eigen::Vector3d::UnitX(),
+                                             gjk::Options());
+                best = std::min(best, r.status == gjk::Status::Overlapping ? 0.0 : r.upper);
+              }
+              ++checked;
+              worst = std::max(worst, best);
+              if (best > 1e-12) ++outside;
+            }
+          }
+        }
+      }
+      EXPECT_EQ(outside, 0) << "k " << k << " m " << sides << ": worst " << worst << " m outside, of " << checked;
+    }
+  }
+}
+
+TEST(BodyCover, OverApproximationIsBelowOneMillimetreAtTheDefaults) {
+  const RobotModel m = test::prototype();
+  KinematicsData d(m);
+  DistanceEvaluator ev(m);
+  const int sides = ev.options().polygon_sides;
+  double worst = 0.0;
+  for (const auto& q : configurations(m, 2)) {
+    forwardKinematics(m, d, q, true);
+    ev.setConfiguration(m, d);
+    for (int p = 0; p < ev.numPieces(); p += 2) {
+      const PieceShape ps = ev.cover().shape(p);
+      // Vertices, and points on segments between the two end polygons (the inner chord is the worst place).
+      for (int j = 0; j < sides; j += 2)
+        for (int j2 = 0; j2 < sides; j2 += 2)
+          for (double lam : {0.0, 0.5}) {
+            const Eigen::Vector3d x = (1 - lam) * ps.vertex(j) + lam * ps.vertex(sides + j2);
+            worst = std::max(worst, exactTubeDistance(m, d, x, 150));
+          }
+    }
+  }
+  std::printf("max distance of a piece point from the exact tube: %.3f mm\n", worst * 1e3);
+  EXPECT_LE(worst, 1e-3);
+  EXPECT_GT(worst, 1e-5);  // the check can fail: the pieces do stick out a little
+}
+
+TEST(Distance, SphereVersusStraightTubeClosedForm) {
+  const RobotModel m = test::prototype();
+  KinematicsData d(m);
+  forwardKinematics(m, d, Eigen::VectorXd::Zero(6), true);
+  DistanceEvaluator ev(m);
+  ev.setConfiguration(m, d);
+  const double r = 0.032, Lt = m.totalLength();
+  const double polygon_excess = r * (1.0 / std::cos(M_PI / ev.options().polygon_sides) - 1.0);
+  for (int i = 0; i < 3000; ++i) {
+    const Eigen::Vector3d c(uni(-0.15, 0.15), uni(-0.15, 0.15), uni(-0.1, Lt + 0.1));
+    const double rs = uni(0.005, 0.05);
+    const double dr = std::max(std::hypot(c.x(), c.y()) - r, 0.0);
+    const double dz = std::max({c.z() - Lt, -c.z(), 0.0});
+    const double exact = std::hypot(dr, dz) - rs;
+    if (exact < -rs + 1e-4) continue;  // centre inside the tube: per-piece penetration, tested below
+    const double got = minDistance(m, d, ev, {sphereAt(c, rs)});
+    EXPECT_LE(got, exact + 1e-9);
+    EXPECT_GE(got, exact - polygon_excess - 1e-9);
+  }
+}
+
+TEST(Distance, SphereVersusTipDiskClosedForm) {
+  // A sphere in front of the tip disk, its centre over the disk: the distance is the axial gap (the tip face is
+  // exact), for any configuration where nothing else of the body is nearer.
+  const RobotModel m = test::prototype();
+  KinematicsData d(m);
+  DistanceEvaluator ev(m);
+  int n = 0;
+  for (int i = 0; i < 400; ++i) {
+    forwardKinematics(m, d, test::randomConfiguration(m, rng, 0.2), true);
+    ev.setConfiguration(m, d);
+    const Frame& tip = d.tip();
+    const double h = uni(0.01, 0.1), rs = uni(0.001, 0.009);
+    const Eigen::Vector3d c = tip * Eigen::Vector3d(uni(-0.02, 0.02), uni(-0.02, 0.02), h + rs);
+    if (std::abs(exactTubeDistance(m, d, c) - (h + rs)) > 1e-9) continue;  // another part of the body is nearer
+    EXPECT_NEAR(minDistance(m, d, ev, {sphereAt(c, rs)}), h, 1e-9);
+    ++n;
+  }
+  EXPECT_GT(n, 200);
+}
+
+TEST(Distance, PerPiecePenetrationClosedForm) {
+  // Straight pose: a sphere centred on the backbone in the middle of a piece penetrates that prism by
+  // min(r, l/2) + r_s (the nearest face of the piece: its side, or one of its end planes).
+  const RobotModel m = test::prototype();
+  KinematicsData d(m);
+  forwardKinematics(m, d, Eigen::VectorXd::Zero(6), true);
+  DistanceEvaluator ev(m);
+  ev.setConfiguration(m, d);
+  const int k = ev.options().pieces_per_segment;
+  const double l = 0.15 / k;
+  for (int p = 0; p < ev.numPieces(); ++p) {
+    const double s = (p + 0.5) * l;
+    const std::vector<Obstacle> obs = {sphereAt(Eigen::Vector3d(0, 0, s), 0.01)};
+    PairDistance pd;
+    ev.pairDistance(m, d, p, obs, 0, 0, 0.0, true, Chart::UV, pd);
+    EXPECT_TRUE(pd.trusted);
+    EXPECT_NEAR(pd.distance, -std::min(0.032, l / 2) - 0.01, 1e-6) << p;
+    EXPECT_TRUE(pd.gradient.allFinite());
+  }
+}
+
+TEST(Distance, ConservativeAgainstTheExactTube) {
+  // Never larger than the exact tube's distance (+1e-6 m), and not smaller than it by more than the cover's
+  // over-approximation.
+  const RobotModel m = test::prototype();
+  KinematicsData d(m);
+  DistanceEvaluator ev(m);
+  int n = 0, boxes = 0;
+  for (const auto& q : configurations(m, 40)) {
+    forwardKinematics(m, d, q, true);
+    ev.setConfiguration(m, d);
+    for (int i = 0; i < 10; ++i) {
+      const Eigen::Vector3d c = frameAt(m, d, uni(0.0, m.totalLength())).p + randomVec(0.1);
+      const double rs = uni(0.005, 0.04);
+      const double exact = exactTubeDistance(m, d, c) - rs;
+      if (exact < 0.0) continue;
+      const double got = minDistance(m, d, ev, {sphereAt(c, rs)});
+      EXPECT_LE(got, exact + 1e-6);
+      EXPECT_GE(got, exact - 1e-3);
+      ++n;
+    }
+    // Boxes: the true distance is at most the distance from any tube point, so check against dense tube points.
+    const Frame W{randomRotation(), frameAt(m, d, uni(0.0, m.totalLength())).p + randomVec(0.08)};
+    const Eigen::Vector3d half(uni(0.005, 0.03), uni(0.005, 0.03), uni(0.005, 0.03));
+    const Obstacle box = makeObstacle("b", {boxPart(2.0 * half)}, W);
+    double sampled = std::numeric_limits<double>::infinity();
+    for (int j = 0; j <= 300; ++j) {
+      const Frame F = frameAt(m, d, m.totalLength() * j / 300.0);
+      for (int a = 0; a < 32; ++a)
+        for (double rad : {1.0, 0.5}) {
+          const Eigen::Vector3d x = F * Eigen::Vector3d(rad * 0.032 * std::cos(2 * M_PI * a / 32),
+                                                        rad * 0.032 * std::sin(2 * M_PI * a / 32), 0.0);
+          const Eigen::Vector3d ql = W.R.transpose() * (x - W.p);
+          sampled = std::min(sampled, (ql.cwiseAbs() - half).cwiseMax(0.0).norm());
+        }
+    }
+    if (sampled > 1e-3) {
+      EXPECT_LE(minDistance(m, d, ev, {box}), sampled + 1e-6);
+      ++boxes;
+    }
+  }
+  EXPECT_GT(n, 200);
+  EXPECT_GT(boxes, 10);
+}
+
+namespace {
+/// Central differences of pair (piece, obstacle 0, part 0) in the chart, at uv / q.
+void checkGradients(Chart chart, const std::vector<ConvexPart>& shapes, double tol, int& tested, int& kinks) {
+  const RobotModel m = test::prototype();
+  KinematicsData d(m);
+  DistanceEvaluator ev(m);
+  PairDistance pd, tmp;
+  for (int trial = 0; trial < 60; ++trial) {
+    Eigen::VectorXd q = test::randomConfiguration(m, rng);
+    for (int k = 0; k < 3; ++k) q[2 * k] = std::max(q[2 * k], 0.05);  // away from the cone point at theta = 0
+    Eigen::VectorXd x(6);
+    if (chart == Chart::UV) thetaPhiToUV(q, x); else x = q;
+    auto fk = [&](const Eigen::VectorXd& y) {
+      if (chart == Chart::UV) forwardKinematicsUV(m, d, y, true); else forwardKinematics(m, d, y, true);
+      ev.setConfiguration(m, d);
+    };
+    for (const auto& shape : shapes) {
+      fk(x);
+      const int piece = static_cast<int>(uni(0, ev.numPieces() - 1e-9));
+      Eigen::Vector3d c;
+      double rad;
+      ev.pieceBoundingSphere(piece, c, rad);
+      const std::vector<Obstacle> obs = {makeObstacle("o", {shape}, Frame{randomRotation(), c + randomVec(0.1)})};
+      ev.pairDistance(m, d, piece, obs, 0, 0, 0.0, true, chart, pd);
+      if (!pd.trusted || pd.distance < 1e-3) continue;
+      const Eigen::VectorXd g = pd.gradient;
+      bool kink = false;
+      Eigen::VectorXd fd(6);
+      const double h = 1e-5;
+      const double d0 = pd.distance;
+      for (int j = 0; j < 6; ++j) {
+        Eigen::VectorXd y = x;
+        y[j] += h;
+        fk(y);
+        ev.pairDistance(m, d, piece, obs, 0, 0, 0.0, false, chart, tmp);
+        const double dp = tmp.distance;
+        y[j] -= 2 * h;
+        fk(y);
+        ev.pairDistance(m, d, piece, obs, 0, 0, 0.0, false, chart, tmp);
+        const double dm = tmp.distance;
+        fd[j] = (dp - dm) / (2 * h);
+        // One-sided slopes that disagree: the closest feature changes here (a kink), FD is meaningless.
+        if (std::abs((dp - d0) / h - (d0 - dm) / h) > 1e-3) kink = true;
+      }
+      if (kink) {
+        ++kinks;
+        continue;
+      }
+      EXPECT_TRUE(test::expectNear(g, fd, tol)) << shapeTypeName(shape.type) << " piece " << piece;
+      ++tested;
+    }
+  }
+}
+}  // namespace
+
+TEST(Distance, GradientMatchesFiniteDifferencesUV) {
+  int tested = 0, kinks = 0;
+  checkGradients(Chart::UV,
+                 {spherePart(0.02), boxPart(Eigen::Vector3d(0.04, 0.06, 0.03)), capsulePart(0.01, 0.08),
+                  convexPart({{0, 0, 0}, {0.05, 0, 0}, {0, 0.05, 0}, {0, 0, 0.05}, {0.04, 0.04, 0.04}})},
+                 2e-6, tested, kinks);
+  std::printf("UV gradients checked: %d (skipped at kinks: %d)\n", tested, kinks);
+  EXPECT_GT(tested, 150);
+}
+
+TEST(Distance, GradientMatchesFiniteDifferencesThetaPhiAndCylinder) {
+  int tested = 0, kinks = 0;
+  checkGradients(Chart::ThetaPhi, {spherePart(0.02), boxPart(Eigen::Vector3d(0.04, 0.06, 0.03))}, 2e-6, tested,
+                 kinks);
+  EXPECT_GT(tested, 70);
+  int ct = 0, ck = 0;
+  checkGradients(Chart::UV, {cylinderPart(0.02, 0.1)}, 1e-4, ct, ck);  // curved support: distance to 1e-9
+  EXPECT_GT(ct, 30);
+}
+
+TEST(Distance, TimeDerivativeOfMovingObstacles) {
+  const RobotModel m = test::prototype();
+  KinematicsData d(m);
+  DistanceEvaluator ev(m);
+  int n = 0;
+  for (int trial = 0; trial < 100; ++trial) {
+    forwardKinematics(m, d, test::randomConfiguration(m, rng), true);
+    ev.setConfiguration(m, d);
+    const int piece = static_cast<int>(uni(0, ev.numPieces() - 1e-9));
+    Eigen::Vector3d c;
+    double rad;
+    ev.pieceBoundingSphere(piece, c, rad);
+    MotionModel mm;
+    mm.type = trial % 2 ? MotionModel::Type::Linear : MotionModel::Type::Oscillate;
+    mm.velocity = randomVec(0.1);
+    mm.amplitude = randomVec(0.05);
+    mm.frequency = 0.5;
+    const std::vector<Obstacle> obs = {
+        makeObstacle("o", {boxPart(Eigen::Vector3d(0.03, 0.02, 0.05))}, Frame{randomRotation(), c + randomVec(0.1)}, mm)};
+    const double t = uni(0.0, 2.0), h = 1e-6;
+    PairDistance pd, a, b;
+    ev.pairDistance(m, d, piece, obs, 0, 0, t, true, Chart::UV, pd);
+    if (pd.distance < 1e-3) continue;
+    ev.pairDistance(m, d, piece, obs, 0, 0, t + h, false, Chart::UV, a);
+    ev.pairDistance(m, d, piece, obs, 0, 0, t - h, false, Chart::UV, b);
+    const double fd = (a.distance - b.distance) / (2 * h);
+    if (std::abs((a.distance - pd.distance) - (pd.distance - b.distance)) > 1e-9) continue;  // kink
+    EXPECT_NEAR(pd.ddt, fd, 1e-6);
+    ++n;
+  }
+  EXPECT_GT(n, 50);
+}
+
+TEST(Distance, BroadPhaseReportsLowerBoundsAndKeepsTheMinimum) {
+  const RobotModel m = test::prototype();
+  KinematicsData d(m);
+  const Scene scene = loadSceneFile(std::string(CA_PACKAGE_DIR) + "/config/scenes/example_scene.yaml");
+  DistanceOptions culling;
+  culling.broad_phase_cutoff = 0.02;
+  DistanceOptions none;
+  none.broad_phase_cutoff = 1e9;
+  DistanceEvaluator ev(m, culling), all(m, none);
+  DistanceResult r1, r2;
+  int culled = 0;
+  for (const auto& q : configurations(m, 30)) {
+    forwardKinematics(m, d, q, true);
+    ev.setConfiguration(m, d);
+    all.setConfiguration(m, d);
+    ev.allPairs(m, d, scene.obstacles, 1.0, true, Chart::UV, r1);
+    all.allPairs(m, d, scene.obstacles, 1.0, true, Chart::UV, r2);
+    ASSERT_EQ(r1.pairs.size(), r2.pairs.size());
+    ASSERT_EQ(r1.pairs.size(), static_cast<size_t>(ev.numPieces()) * 9u);
+    for (size_t i = 0; i < r1.pairs.size(); ++i) {
+      const PairDistance& a = r1.pairs[i];
+      const PairDistance& b = r2.pairs[i];
+      ASSERT_EQ(a.piece, b.piece);
+      ASSERT_EQ(a.part, b.part);
+      EXPECT_FALSE(b.culled);
+      if (a.culled) {
+        ++culled;
+        EXPECT_GT(a.distance, culling.broad_phase_cutoff);
+        EXPECT_LE(a.distance, b.distance + 1e-12);
+      } else {
+        EXPECT_NEAR(a.distance, b.distance, 1e-9);  // equal up to GJK's tolerance (warm starts differ)
+      }
+    }
+    if (r2.min_distance <= culling.broad_phase_cutoff) {
+      EXPECT_NEAR(r1.min_distance, r2.min_distance, 1e-9);
+      EXPECT_FALSE(r1.pairs[r1.min_pair].culled);
+    }
+    EXPECT_EQ(r2.pairs[r2.min_pair].distance, r2.min_distance);
+  }
+  EXPECT_GT(culled, 1000);
+}
+
+TEST(Distance, DegenerateInputsAreFiniteAndNeverClear) {
+  const RobotModel m = test::prototype();
+  KinematicsData d(m);
+  forwardKinematics(m, d, Eigen::VectorXd::Zero(6), true);
+  DistanceEvaluator ev(m);
+  ev.setConfiguration(m, d);
+  PairDistance pd;
+  const int last = ev.numPieces() - 1;
+  // Sphere centre exactly at the tip centre; a sphere touching the tip face; coincident with the base centre.
+  for (const auto& o : {sphereAt(d.tip().p, 0.01), sphereAt(d.tip().p + Eigen::Vector3d(0, 0, 0.01), 0.01)}) {
+    ev.pairDistance(m, d, last, {o}, 0, 0, 0.0, true, Chart::UV, pd);
+    EXPECT_TRUE(std::isfinite(pd.distance) && pd.gradient.allFinite() && pd.normal.allFinite());
+    EXPECT_LE(pd.distance, 1e-9);
+  }
+  ev.pairDistance(m, d, 0, {sphereAt(Eigen::Vector3d::Zero(), 0.0)}, 0, 0, 0.0, true, Chart::UV, pd);
+  EXPECT_LE(pd.distance, 1e-9);
+  // Zero-volume box (bypassing validation) lying across the body, and a far one.
+  Obstacle flat = makeObstacle("f", {boxPart(Eigen::Vector3d(0.2, 0.2, 0.0))}, Frame{Eigen::Matrix3d::Identity(),
+                                                                                   Eigen::Vector3d(0, 0, 0.2)});
+  ev.pairDistance(m, d, 10, {flat}, 0, 0, 0.0, true, Chart::UV, pd);
+  EXPECT_TRUE(std::isfinite(pd.distance));
+  // NaN and infinite obstacle data: never NaN out, never clear.
+  for (double bad : {std::nan(""), std::numeric_limits<double>::infinity()}) {
+    ev.pairDistance(m, d, 3, {sphereAt(Eigen::Vector3d(bad, 0, 0.1), 0.01)}, 0, 0, 0.0, true, Chart::UV, pd);
+    EXPECT_FALSE(pd.trusted);
+    EXPECT_LE(pd.distance, 0.0);
+    EXPECT_TRUE(pd.gradient.allFinite() && pd.normal.allFinite() && pd.point_on_body.allFinite());
+    ev.pairDistance(m, d, 3, {sphereAt(Eigen::Vector3d(0.1, 0, 0.1), 0.01)}, 0, 0, bad, true, Chart::UV, pd);
+    EXPECT_FALSE(pd.trusted);
+    EXPECT_LE(pd.distance, 0.0);
+  }
+  // Bad indices: no crash, reported as an untrusted contact.
+  ev.pairDistance(m, d, 999, {flat}, 0, 0, 0.0, true, Chart::UV, pd);
+  EXPECT_FALSE(pd.trusted);
+  ev.pairDistance(m, d, 0, {flat}, 0, 3, 0.0, true, Chart::UV, pd);
+  EXPECT_FALSE(pd.trusted);
+}
+
+TEST(Distance, InvalidOptionsAreRejectedByName) {
+  const RobotModel m = test::prototype();
+  DistanceOptions o;
+  o.pieces_per_segment = 1;
+  o.polygon_sides = 2;
+  o.broad_phase_cutoff = -1;
+  o.tolerance = 0.0;
+  try {
+    DistanceEvaluator ev(m, o);
+    FAIL();
+  } catch (const ConfigError& e) {
+    const std::string w = e.what();
+    for (const char* key : {"pieces_per_segment", "polygon_sides", "broad_phase_cutoff", "tolerance"})
+      EXPECT_NE(w.find(key), std::string::npos) << key << "\n" << w;
+  }
+}
+
+TEST(Distance, HotPathDoesNotAllocate) {
+  const RobotModel m = test::prototype();
+  KinematicsData d(m);
+  DistanceEvaluator ev(m);
+  const Scene scene = loadSceneFile(std::string(CA_PACKAGE_DIR) + "/config/scenes/example_scene.yaml");
+  DistanceResult res;
+  PairDistance pd;
+  Eigen::VectorXd uv(6);
+  uv << 0.3, 0.2, -0.5, 0.4, 0.1, -0.9;
+  forwardKinematicsUV(m, d, uv, true);
+  ev.setConfiguration(m, d);
+  ev.allPairs(m, d, scene.obstacles, 0.0, true, Chart::UV, res);  // sizes the buffers once
+  ev.pairDistance(m, d, 0, scene.obstacles, 0, 0, 0.0, true, Chart::UV, pd);
+  const long before = g_allocations.load();
+  for (int i = 0; i < 50; ++i) {
+    uv[0] = 0.01 * i;
+    forwardKinematicsUV(m, d, uv, true);
+    ev.setConfiguration(m, d);
+    for (int p = 0; p < ev.numPieces(); ++p)
+      ev.pairDistance(m, d, p, scene.obstacles, i % 6, 0, 0.1 * i, true, Chart::UV, pd);
+    ev.allPairs(m, d, scene.obstacles, 0.1 * i, true, Chart::UV, res);
+  }
+  EXPECT_EQ(g_allocations.load() - before, 0);
+}
