@@ -137,8 +137,38 @@ AttitudeControllerOptions AttitudeControllerOptions::fromYamlFile(const std::str
 }
 
 // ---------------------------------------------------------------------------------------------------------------
+// SpeedPid
+// ---------------------------------------------------------------------------------------------------------------
+double SpeedPid::update(const SpeedPidGains& g, double ref, double meas, double dt, bool& saturated) {
+  const double e = ref - meas;
+  if (has_meas_) {
+    const double alpha = dt / (g.derivative_filter + dt);
+    deriv_ += alpha * (-(meas - prev_meas_) / dt - deriv_);  // on the measurement: no kick on reference steps
+  }
+  prev_meas_ = meas;
+  has_meas_ = true;
+  const double u_raw = ref + g.kp * e + integral_ + g.kd * deriv_;
+  double u = std::max(-g.max_output, std::min(g.max_output, u_raw));
+  const double du = g.max_output_rate * dt;
+  u = std::max(u_ - du, std::min(u_ + du, u));
+  saturated = u != u_raw;
+  // Conditional integration: while a limit is active, integrate only an error that pulls u back inside.
+  if (!saturated || e * (u_raw - u) < 0.0) {
+    integral_ = std::max(-g.integral_limit, std::min(g.integral_limit, integral_ + g.ki * dt * e));
+  }
+  u_ = u;
+  return u;
+}
+
+// ---------------------------------------------------------------------------------------------------------------
 // Controller
 // ---------------------------------------------------------------------------------------------------------------
+Eigen::VectorXd AttitudeController::motorIntegral() const {
+  Eigen::VectorXd v(m_);
+  for (int i = 0; i < m_; ++i) v[i] = pid_[i].integral();
+  return v;
+}
+
 AttitudeController::AttitudeController(const RobotModel& model, const AttitudeControllerOptions& options)
     : model_(model), opt_(options), tendons_(model), n_(model.numSegments()), m_(model.numTendons()) {
   ProblemList pr;
@@ -153,7 +183,9 @@ AttitudeController::AttitudeController(const RobotModel& model, const AttitudeCo
   imu_.assign(n_, ImuSample());
   R_world_.assign(n_ + 1, Eigen::Matrix3d::Identity());
   rate_i_ = Eigen::Matrix2Xd::Zero(2, n_);
-  motor_i_ = prev_speed_ = deriv_ = prev_des_ = prev_u_ = Eigen::VectorXd::Zero(m_);
+  pid_.assign(m_, SpeedPid());
+  gains_ = opt_.motorGains();
+  prev_des_ = Eigen::VectorXd::Zero(m_);
   uv_m_ = Eigen::VectorXd::Zero(2 * n_);
   l_enc_ = l_geo_ = tautness_ = ldot_ = Eigen::VectorXd::Zero(m_);
 }
@@ -164,10 +196,8 @@ void AttitudeController::reset() {
   cause_ = ControllerStatus::Ok;
   cause_index_ = -1;
   rate_i_.setZero();
-  motor_i_.setZero();
-  deriv_.setZero();
+  for (SpeedPid& p : pid_) p.reset();
   prev_des_.setZero();
-  prev_u_.setZero();
   for (ImuSample& s : imu_) s = ImuSample();
 }
 
@@ -183,11 +213,8 @@ ControllerStatus AttitudeController::fail(ControllerStatus s, int index, Control
     cause_index_ = index;
     ++counters_.latches;
   }
-  // Whatever comes next ramps from zero: the output and rate limits start from a standstill.
-  if (s != ControllerStatus::DtNonPositive) {
-    prev_des_.setZero();
-    prev_u_.setZero();
-  }
+  // No state is touched: the bad input never reaches an integrator, and reset() (the only way out of a latch)
+  // clears everything so that the next run ramps from zero.
   out.status = s;
   return s;
 }
@@ -254,10 +281,7 @@ ControllerStatus AttitudeController::step(double now, const Eigen::Ref<const Eig
   const bool first = !has_prev_;
   has_prev_ = true;
   prev_time_ = now;
-  if (first) {
-    prev_speed_ = motor_speed;
-    return fail(ControllerStatus::FirstStep, -1, out);
-  }
+  if (first) return fail(ControllerStatus::FirstStep, -1, out);
 
   // --- attitude and rate loops, per segment ------------------------------------------------------------------
   R_world_[0] = model_.base().R;
@@ -351,25 +375,12 @@ ControllerStatus AttitudeController::step(double now, const Eigen::Ref<const Eig
   prev_des_ = out.desired_speed;
 
   // --- motor speed loop (PID with feed-forward), output saturation and rate limit, anti-windup ---------------
-  const double alpha = dt / (opt_.motor_derivative_filter + dt);
   for (int i = 0; i < m_; ++i) {
-    const double e = out.desired_speed[i] - motor_speed[i];
-    deriv_[i] += alpha * (-(motor_speed[i] - prev_speed_[i]) / dt - deriv_[i]);  // on the measurement: no kick
-    const double u_raw = out.desired_speed[i] + opt_.motor_kp * e + motor_i_[i] + opt_.motor_kd * deriv_[i];
-    double u = std::max(-opt_.max_command, std::min(opt_.max_command, u_raw));
-    const double du = opt_.max_command_rate * dt;
-    u = std::max(prev_u_[i] - du, std::min(prev_u_[i] + du, u));
-    const bool saturated = u != u_raw;
-    if (saturated) ++out.saturated_motors;
-    if (!saturated || e * u_raw < 0.0) {
-      const double I = motor_i_[i] + opt_.motor_ki * dt * e;
-      motor_i_[i] = std::max(-opt_.motor_integral_limit, std::min(opt_.motor_integral_limit, I));
-    }
-    out.command[i] = u;
-    prev_u_[i] = u;
+    bool sat = false;
+    out.command[i] = pid_[i].update(gains_, out.desired_speed[i], motor_speed[i], dt, sat);
+    if (sat) ++out.saturated_motors;
   }
   counters_.command_saturated += out.saturated_motors;
-  prev_speed_ = motor_speed;
   ++counters_.ok_steps;
   out.status = ControllerStatus::Ok;
   return out.status;

@@ -40,6 +40,34 @@ Eigen::Vector3d rotationVector(const Eigen::Quaterniond& q);
 /// frame both are expressed in) that takes the measured attitude to the desired one: q_d = exp(e) q_m.
 Eigen::Vector3d quaternionError(const Eigen::Quaterniond& q_desired, const Eigen::Quaterniond& q_measured);
 
+/// \brief Gains and limits of one motor speed loop.
+struct SpeedPidGains {
+  double kp = 0.5;                 ///< [-]
+  double ki = 10.0;                ///< [1/s]
+  double kd = 0.0;                 ///< [s], on the measurement (no derivative kick on reference steps)
+  double derivative_filter = 0.005;  ///< first-order filter time constant of the derivative [s]
+  double integral_limit = 5.0;     ///< |integral term| limit [rad/s]
+  double max_output = 45.0;        ///< |u| saturation [rad/s]
+  double max_output_rate = 5000.0; ///< |du/dt| limit [rad/s^2]
+};
+
+/// \brief A motor speed PID with feed-forward, output saturation and rate limit, and conditional-integration
+/// anti-windup: u = ref + kp e + I + kd dm, e = ref - meas, I += ki e dt only while unsaturated or when e reduces u.
+class SpeedPid {
+ public:
+  /// \brief One update; dt > 0 [s] (the caller guarantees it). Returns u [rad/s]; `saturated` tells whether a
+  /// limit was active.
+  double update(const SpeedPidGains& g, double ref, double meas, double dt, bool& saturated);
+  /// \brief Clears the integral, the filter and the output history (u starts from zero).
+  void reset() { integral_ = deriv_ = u_ = 0.0, has_meas_ = false; }
+  double integral() const { return integral_; }
+  double output() const { return u_; }
+
+ private:
+  double integral_ = 0.0, deriv_ = 0.0, u_ = 0.0, prev_meas_ = 0.0;
+  bool has_meas_ = false;
+};
+
 /// \brief Gains and limits (config/controller.yaml; every key documented there with its unit and default).
 struct AttitudeControllerOptions {
   double attitude_kp = 8.0;           ///< attitude loop gain Kp_a [1/s]
@@ -71,6 +99,11 @@ struct AttitudeControllerOptions {
   static AttitudeControllerOptions fromYamlFile(const std::string& path);
   /// \brief Records every invalid value or relation.
   void validate(ProblemList& problems) const;
+  /// \brief The motor loop's gains.
+  SpeedPidGains motorGains() const {
+    return SpeedPidGains{motor_kp, motor_ki, motor_kd, motor_derivative_filter, motor_integral_limit, max_command,
+                         max_command_rate};
+  }
 };
 
 /// \brief Outcome of one controller step.
@@ -145,7 +178,7 @@ class AttitudeController {
   ControllerResult makeResult() const { return ControllerResult(n_, m_); }
   /// \brief The integrator states (for tests): rate loop (2 x n) [rad/s] and motor loop (m) [rad/s].
   const Eigen::Matrix2Xd& rateIntegral() const { return rate_i_; }
-  const Eigen::VectorXd& motorIntegral() const { return motor_i_; }
+  Eigen::VectorXd motorIntegral() const;
 
  private:
   ControllerStatus fail(ControllerStatus s, int index, ControllerResult& out);
@@ -164,7 +197,9 @@ class AttitudeController {
   int cause_index_ = -1;
   std::vector<ImuSample> imu_;  ///< last accepted sample per IMU
   Eigen::Matrix2Xd rate_i_;
-  Eigen::VectorXd motor_i_, prev_speed_, deriv_, prev_des_, prev_u_;
+  std::vector<SpeedPid> pid_;
+  SpeedPidGains gains_;
+  Eigen::VectorXd prev_des_;
   // scratch
   Eigen::VectorXd uv_m_, l_enc_, l_geo_, tautness_, ldot_;
   std::vector<Eigen::Matrix3d> R_world_;
