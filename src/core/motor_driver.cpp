@@ -165,9 +165,9 @@ MotorDriver::~MotorDriver() {
 
 void MotorDriver::updateState() {
   if (shut_down_) state_ = DriverState::Shutdown;
+  else if (estop_latched_) state_ = DriverState::EStop;  // in every state, even before start() or when refused
   else if (!started_) state_ = DriverState::Idle;
   else if (refused_) state_ = DriverState::Refused;
-  else if (estop_latched_) state_ = DriverState::EStop;
   else if (fault_latched_) state_ = DriverState::Fault;
   else if (conn_ != Conn::Up) state_ = (conn_ == Conn::Waiting && !ever_connected_ && counters_.comm_lost == 0)
                                           ? DriverState::Connecting
