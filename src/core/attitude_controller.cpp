@@ -238,7 +238,8 @@ ControllerStatus AttitudeController::validateImus(double now, const ImuSample* i
     } else if (!(s.stamp < 0)) {
       return ControllerStatus::ImuInvalid;  // NaN stamp
     }
-    if (imu_[k].stamp < 0 || now - imu_[k].stamp > opt_.imu_timeout) return ControllerStatus::ImuStale;
+    // Stale at imu_timeout (1e-9 s of slack for the rounding of sums of periods).
+    if (imu_[k].stamp < 0 || now - imu_[k].stamp >= opt_.imu_timeout - 1e-9) return ControllerStatus::ImuStale;
   }
   bad = -1;
   return ControllerStatus::Ok;

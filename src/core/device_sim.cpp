@@ -92,6 +92,7 @@ void DeviceSimulator::handle(const protocol::HostCommand& c, double now) {
     case MsgType::State:
       break;
   }
+  if (!enabled_) target_.setZero();  // a stop takes effect at once, not at the next physics step
 }
 
 void DeviceSimulator::receive(const uint8_t* data, size_t n, double now) {

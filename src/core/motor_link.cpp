@@ -86,7 +86,9 @@ LinkStatus SerialLink::open() {
   cfmakeraw(&t);
   t.c_cflag |= CLOCAL | CREAD;
   t.c_cflag &= ~(CSTOPB | PARENB | CRTSCTS);
-  t.c_cc[VMIN] = 0;
+  // VMIN = 1 with O_NONBLOCK: no data reads -1/EAGAIN, so a 0 return means end of file (hang-up). With VMIN = 0
+  // Linux returns 0 for "no data" as well, and a pulled cable could not be told from an idle line.
+  t.c_cc[VMIN] = 1;
   t.c_cc[VTIME] = 0;
   cfsetispeed(&t, sp);
   cfsetospeed(&t, sp);
