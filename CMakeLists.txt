@@ -72,7 +72,7 @@ add_dependencies(continuum_avoidance_core continuum_avoidance_core_ros_free_chec
 set_target_properties(continuum_avoidance_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(continuum_avoidance_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> ${EIGEN3_INCLUDE_DIR})
-target_link_libraries(continuum_avoidance_core PUBLIC PkgConfig::CCD PkgConfig::NLOPT PkgConfig::YAMLCPP)
+target_link_libraries(continuum_avoidance_core PUBLIC PkgConfig::CCD PkgConfig::NLOPT PkgConfig::YAMLCPP util)
 target_compile_definitions(continuum_avoidance_core PUBLIC
   CA_PACKAGE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 
@@ -85,6 +85,17 @@ target_link_libraries(cr_cli continuum_avoidance_core)
 if(NOT CA_CORE_ONLY)
   set_target_properties(cr_cli PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
 endif()
+
+# ---------------------------------------------------------------------------------------------------------------
+# Tools: cr_device_sim (the motor/IMU microcontroller on a pty, no ROS) and cr_hil_bench (closed loop over a pty)
+# ---------------------------------------------------------------------------------------------------------------
+foreach(tool cr_device_sim cr_hil_bench)
+  add_executable(${tool} ${CMAKE_CURRENT_SOURCE_DIR}/src/tools/${tool}.cpp)
+  target_link_libraries(${tool} continuum_avoidance_core pthread)
+  if(NOT CA_CORE_ONLY)
+    set_target_properties(${tool} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
+  endif()
+endforeach()
 
 # ---------------------------------------------------------------------------------------------------------------
 # Core tests: every test/core/test_*.cpp is one gtest executable linked only to the core.

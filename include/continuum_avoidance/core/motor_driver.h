@@ -168,6 +168,8 @@ class MotorDriver {
   const MotorDriverOptions& options() const { return opt_; }
   /// \brief The last link error text (empty if none).
   const std::string& lastError() const { return last_error_; }
+  /// \brief Sequence number of the last frame sent (the device echoes it in DeviceState::echo_seq).
+  uint8_t lastSeq() const { return seq_; }
   /// \brief Current reconnect delay [s].
   double reconnectDelay() const { return backoff_; }
 
