@@ -202,15 +202,14 @@ LinkStatus CanLink::open() {
     error_ = "bad CAN interface name '" + opt_.interface + "'";
     return LinkStatus::OpenFailed;
   }
-  const int fd = ::socket(PF_CAN, SOCK_RAW | SOCK_NONBLOCK | SOCK_CLOEXEC, CAN_RAW);
-  if (fd < 0) {
-    error_ = errnoText("socket(PF_CAN)");
-    return LinkStatus::OpenFailed;
-  }
   const unsigned idx = if_nametoindex(opt_.interface.c_str());
   if (idx == 0) {
     error_ = errnoText("CAN interface " + opt_.interface);
-    ::close(fd);
+    return LinkStatus::OpenFailed;
+  }
+  const int fd = ::socket(PF_CAN, SOCK_RAW | SOCK_NONBLOCK | SOCK_CLOEXEC, CAN_RAW);
+  if (fd < 0) {
+    error_ = errnoText("socket(PF_CAN) for " + opt_.interface + " (no SocketCAN in this kernel?)");
     return LinkStatus::OpenFailed;
   }
   // Only device -> host identifiers, plus error frames (bus-off, controller problems).
