@@ -106,7 +106,7 @@ int main(int argc, char** argv) {
   latency.reserve(static_cast<size_t>(duration * rate) + 16);
   lateness.reserve(latency.capacity());
   step_us.reserve(latency.capacity());
-  long cycles = 0, overruns = 0, no_reply = 0, not_ok = 0;
+  long cycles = 0, overruns = 0, no_reply = 0, not_ok = 0, reenables = 0;
   Eigen::VectorXd q(6), pos(12), speed(12);
   const double start = mono();
   next = start + T;
@@ -121,7 +121,13 @@ int main(int argc, char** argv) {
     const double now = wake - t0, ts = wake - start;
     drv.poll(now);
     if (drv.state() != DriverState::Enabled) {
+      // Benchmark only: after a fault (a starved thread on a loaded machine) re-enable as an operator would, and
+      // count it; the safety logic itself is unchanged.
       ++not_ok;
+      if (drv.state() == DriverState::Hold && drv.enable(now)) {
+        ++reenables;
+        ctl.reset();
+      }
       continue;
     }
     // A slow figure in configuration space keeps every motor moving.
@@ -171,8 +177,8 @@ int main(int argc, char** argv) {
               1e6 * pct(lateness, 0.99), 1e6 * pct(lateness, 1.0));
   std::printf("controller step [us]: median %.2f  p99 %.2f  max %.2f\n", pct(step_us, 0.5), pct(step_us, 0.99),
               pct(step_us, 1.0));
-  std::printf("driver: states %lu, comm_lost %lu, corrupt frames %lu, final state %s\n",
-              (unsigned long)drv.counters().states, (unsigned long)drv.counters().comm_lost,
+  std::printf("driver: states %lu, comm_lost %lu, re-enables %ld, corrupt frames %lu, final state %s\n",
+              (unsigned long)drv.counters().states, (unsigned long)drv.counters().comm_lost, reenables,
               (unsigned long)link_ref.counters().corrupt_frames, driverStateName(drv.state()));
   return 0;
 }
