@@ -60,6 +60,20 @@ void Args::allowOnly(const std::vector<std::string>& known) const {
   }
 }
 
+Eigen::VectorXd parseConfiguration(const Args& args, const RobotModel& model) {
+  const Eigen::VectorXd q = parseVector(args.required("q"), "--q");
+  if (q.size() != model.numJoints())
+    throw UsageError("--q needs " + std::to_string(model.numJoints()) + " numbers (theta, phi per segment for " +
+                     std::to_string(model.numSegments()) + " segments), got " + std::to_string(q.size()));
+  for (int k = 0; k < model.numSegments(); ++k) {
+    const double th = q[2 * k];
+    if (th < 0.0 || th > model.segment(k).theta_max)
+      throw UsageError("--q: theta_" + std::to_string(k + 1) + " = " + num(th) + " rad is outside [0, theta_max = " +
+                       num(model.segment(k).theta_max) + "]");
+  }
+  return q;
+}
+
 Eigen::VectorXd parseVector(const std::string& text, const std::string& what) {
   std::string t = text;
   for (char& c : t)

@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "continuum_avoidance/core/robot_model.h"
+
 namespace continuum_avoidance {
 namespace cli {
 
@@ -40,6 +42,10 @@ class Args {
 
 /// \brief Parses "a b c ..." (spaces or commas) into finite doubles; throws UsageError naming `what`.
 Eigen::VectorXd parseVector(const std::string& text, const std::string& what);
+
+/// \brief Parses --q ("theta1 phi1 theta2 phi2 ...") against `model`: 2n finite numbers, theta_k in
+/// [0, theta_max]; throws UsageError naming the problem.
+Eigen::VectorXd parseConfiguration(const Args& args, const RobotModel& model);
 
 /// \brief A subcommand: `run` returns the process exit code.
 struct Command {

@@ -28,16 +28,7 @@ int runDistance(const Args& args) {
   if (!args.positional().empty()) throw UsageError("unexpected argument '" + args.positional()[0] + "'");
   const RobotModel model = RobotModel::fromYamlFile(args.get("robot", packageDir() + "/config/robot.yaml"));
   const std::string scene_file = args.required("scene");
-  const Eigen::VectorXd q = parseVector(args.required("q"), "--q");
-  if (q.size() != model.numJoints())
-    throw UsageError("--q needs " + std::to_string(model.numJoints()) + " numbers (theta, phi per segment for " +
-                     std::to_string(model.numSegments()) + " segments), got " + std::to_string(q.size()));
-  for (int k = 0; k < model.numSegments(); ++k) {
-    const double th = q[2 * k];
-    if (th < 0.0 || th > model.segment(k).theta_max)
-      throw UsageError("--q: theta_" + std::to_string(k + 1) + " = " + num(th) + " rad is outside [0, theta_max = " +
-                       num(model.segment(k).theta_max) + "]");
-  }
+  const Eigen::VectorXd q = parseConfiguration(args, model);
   const double t = args.getDouble("t", 0.0);
   DistanceOptions opt;
   if (args.has("pieces")) {

@@ -14,16 +14,7 @@ int runFk(const Args& args) {
   args.allowOnly({"robot", "q"});
   if (!args.positional().empty()) throw UsageError("unexpected argument '" + args.positional()[0] + "'");
   const RobotModel model = RobotModel::fromYamlFile(args.get("robot", packageDir() + "/config/robot.yaml"));
-  const Eigen::VectorXd q = parseVector(args.required("q"), "--q");
-  if (q.size() != model.numJoints())
-    throw UsageError("--q needs " + std::to_string(model.numJoints()) + " numbers (theta, phi per segment for " +
-                     std::to_string(model.numSegments()) + " segments), got " + std::to_string(q.size()));
-  for (int k = 0; k < model.numSegments(); ++k) {
-    const double th = q[2 * k];
-    if (th < 0.0 || th > model.segment(k).theta_max)
-      throw UsageError("--q: theta_" + std::to_string(k + 1) + " = " + num(th) + " rad is outside [0, theta_max = " +
-                       num(model.segment(k).theta_max) + "]");
-  }
+  const Eigen::VectorXd q = parseConfiguration(args, model);
   KinematicsData data(model);
   forwardKinematics(model, data, q, true);
   Eigen::Matrix<double, 3, Eigen::Dynamic> J(3, model.numJoints());

@@ -8,26 +8,14 @@
 
 #include "continuum_avoidance/core/kinematics.h"
 #include "continuum_avoidance/core/tendon_map.h"
+#include "cli_util.h"
 #include "test_util.h"
 
 using namespace continuum_avoidance;
 
 namespace {
-struct CliResult {
-  int code;
-  std::string out;
-};
-
-CliResult run(const std::string& args) {
-  const std::string cmd = std::string(CR_CLI_PATH) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) out.append(buf.data(), n);
-  const int status = pclose(p);
-  return {WEXITSTATUS(status), out};
-}
+using test::CliResult;
+CliResult run(const std::string& args) { return test::runCli(args); }
 
 /// Numbers of the JSON array that follows "key": in `json` (flattened).
 std::vector<double> numbersAfter(const std::string& json, const std::string& key) {

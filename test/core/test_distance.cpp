@@ -29,12 +29,9 @@ using namespace continuum_avoidance;
 
 namespace {
 std::mt19937 rng(31);
-double uni(double a, double b) { return std::uniform_real_distribution<double>(a, b)(rng); }
-Eigen::Vector3d randomVec(double s) { return Eigen::Vector3d(uni(-s, s), uni(-s, s), uni(-s, s)); }
-Eigen::Matrix3d randomRotation() {
-  Eigen::Quaterniond q(uni(-1, 1), uni(-1, 1), uni(-1, 1), uni(-1, 1));
-  return q.normalized().toRotationMatrix();
-}
+double uni(double a, double b) { return test::uniform(rng, a, b); }
+Eigen::Matrix3d randomRotation() { return test::randomRotation(rng); }
+Eigen::Vector3d randomVec(double s) { return test::randomVector(rng, s); }
 
 /// Configurations to test: straight, fully bent (theta_max, random planes), and random.
 std::vector<Eigen::VectorXd> configurations(const RobotModel& m, int n_random) {

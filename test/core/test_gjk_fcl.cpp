@@ -15,12 +15,9 @@ using namespace continuum_avoidance;
 
 namespace {
 std::mt19937 rng(21);
-double uni(double a, double b) { return std::uniform_real_distribution<double>(a, b)(rng); }
-Eigen::Matrix3d randomRotation() {
-  Eigen::Quaterniond q(uni(-1, 1), uni(-1, 1), uni(-1, 1), uni(-1, 1));
-  return q.normalized().toRotationMatrix();
-}
-Eigen::Vector3d randomVec(double s) { return Eigen::Vector3d(uni(-s, s), uni(-s, s), uni(-s, s)); }
+double uni(double a, double b) { return test::uniform(rng, a, b); }
+Eigen::Matrix3d randomRotation() { return test::randomRotation(rng); }
+Eigen::Vector3d randomVec(double s) { return test::randomVector(rng, s); }
 std::vector<Eigen::Vector3d> randomPoints(int n, double s) {
   std::vector<Eigen::Vector3d> v(n);
   for (auto& x : v) x = randomVec(s);

@@ -237,7 +237,7 @@ TEST(Obstacle, BoundingRadiusContainsEveryPart) {
       for (int i = 0; i < 500; ++i) {
         Eigen::Vector3d d(N(rng), N(rng), N(rng));
         d.normalize();
-        Eigen::Vector3d x;  // the part's support point in direction d (its farthest point that way)
+        Eigen::Vector3d x = Eigen::Vector3d::Zero();  // the part's support point in direction d
         switch (p.type) {
           case ShapeType::Sphere: x = p.radius * d; break;
           case ShapeType::Box: x = 0.5 * p.size.cwiseProduct(d.cwiseSign()); break;

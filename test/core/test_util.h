@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <random>
 #include <sstream>
 #include <string>
@@ -42,6 +43,20 @@ inline Eigen::VectorXd randomConfiguration(const RobotModel& m, std::mt19937& rn
     q[2 * k + 1] = M_PI * (2.0 * U(rng) - 1.0);
   }
   return q;
+}
+
+/// \brief Uniform random number in [a, b).
+inline double uniform(std::mt19937& rng, double a, double b) { return std::uniform_real_distribution<double>(a, b)(rng); }
+
+/// \brief Random rotation (normalised random quaternion).
+inline Eigen::Matrix3d randomRotation(std::mt19937& rng) {
+  Eigen::Quaterniond q(uniform(rng, -1, 1), uniform(rng, -1, 1), uniform(rng, -1, 1), uniform(rng, -1, 1));
+  return q.normalized().toRotationMatrix();
+}
+
+/// \brief Random vector with coordinates uniform in [-s, s].
+inline Eigen::Vector3d randomVector(std::mt19937& rng, double s) {
+  return Eigen::Vector3d(uniform(rng, -s, s), uniform(rng, -s, s), uniform(rng, -s, s));
 }
 
 /// \brief Angular velocity vector w with [w]x = dR R^T from two rotations R(+h), R(-h).
