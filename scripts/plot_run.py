@@ -46,7 +46,7 @@ def main(argv):
     fl = lambda k: [float(r[k]) for r in rows]  # noqa: E731
     t = fl("t")
     status = [r["status"] for r in rows]
-    fig = plt.figure(figsize=(14, 8))
+    fig = plt.figure(figsize=(15, 8))
     fig.suptitle(a.title or a.csv)
     ax = fig.add_subplot(1, 2, 1, projection="3d")
     ax.plot(fl("target_x"), fl("target_y"), fl("target_z"), "k--", lw=1, label="target")
@@ -59,7 +59,16 @@ def main(argv):
                        label="tip: %s (%d)" % (st, len(idx)))
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
-    ax.set_zlabel("z [m]")
+    ax.set_zlabel("z [m]", labelpad=2)
+    # Equal scale on the three axes, so that the paths are not distorted.
+    pts = [fl("target_x") + tx, fl("target_y") + ty, fl("target_z") + tz]
+    lo = [min(p) for p in pts]
+    hi = [max(p) for p in pts]
+    half = max(0.5 * (h - l) for l, h in zip(lo, hi)) or 0.05
+    for setter, l, h in zip((ax.set_xlim, ax.set_ylim, ax.set_zlim), lo, hi):
+        c = 0.5 * (l + h)
+        setter(c - half, c + half)
+    ax.set_box_aspect((1, 1, 1))
     ax.legend(loc="upper left", fontsize=8)
     err = [e * 1000 for e in fl("error")]
     ax1 = fig.add_subplot(3, 2, 2)
