@@ -16,17 +16,18 @@ using namespace continuum_avoidance;
 
 namespace {
 struct Stats {
-  double median, p99, max, evals, tracking_err_max;
+  double median, p99, max, evals, tracking_err_max, pairs;
   int steps, tracking;
 };
 
 Stats stats(const std::vector<RunRow>& rows) {
   std::vector<double> t;
-  double ev = 0, emax = 0;
+  double ev = 0, emax = 0, pairs = 0;
   int tr = 0;
   for (const auto& r : rows) {
     t.push_back(r.result.solve_time_us);
     ev += r.result.evaluations;
+    pairs += r.result.clearance_constraints;
     if (r.result.status == TrackStatus::TRACKING) {
       ++tr;
       emax = std::max(emax, r.result.error);
@@ -34,7 +35,7 @@ Stats stats(const std::vector<RunRow>& rows) {
   }
   std::sort(t.begin(), t.end());
   auto pct = [&](double p) { return t[static_cast<size_t>(p * (t.size() - 1))]; };
-  return {pct(0.5), pct(0.99), t.back(), ev / rows.size(), emax, static_cast<int>(rows.size()), tr};
+  return {pct(0.5), pct(0.99), t.back(), ev / rows.size(), emax, pairs / rows.size(), static_cast<int>(rows.size()), tr};
 }
 }  // namespace
 
@@ -56,8 +57,8 @@ int main(int argc, char** argv) {
   }
   std::sort(files.begin(), files.end());
   std::printf("Tracker per-step solve time [us], all steps of %d runs per scenario (analytic | forward differences)\n", repeat);
-  std::printf("%-26s %6s | %8s %8s %8s %7s | %8s %8s %8s %7s | %7s | %9s %s\n", "scenario", "steps", "median", "p99",
-              "max", "evals", "median", "p99", "max", "evals", "ratio", "err_trk", "TRACKING");
+  std::printf("%-26s %6s %6s | %8s %8s %8s %7s | %8s %8s %8s %7s | %7s | %9s %s\n", "scenario", "steps", "pairs",
+              "median", "p99", "max", "evals", "median", "p99", "max", "evals", "ratio", "err_trk", "TRACKING");
   for (const auto& f : files) {
     const Scenario sc = loadScenarioFile(dir + "/" + f);
     TrackerOptions fd = sc.tracker;
@@ -73,8 +74,8 @@ int main(int argc, char** argv) {
     Stats a = stats(ra), b = stats(rb);
     a.steps /= repeat;
     a.tracking /= repeat;
-    std::printf("%-26s %6d | %8.1f %8.1f %8.1f %7.1f | %8.1f %8.1f %8.1f %7.1f | %6.1fx | %7.4f mm %d/%d\n",
-                sc.name.c_str(), a.steps, a.median, a.p99, a.max, a.evals, b.median, b.p99, b.max, b.evals,
+    std::printf("%-26s %6d %6.1f | %8.1f %8.1f %8.1f %7.1f | %8.1f %8.1f %8.1f %7.1f | %6.1fx | %7.4f mm %d/%d\n",
+                sc.name.c_str(), a.steps, a.pairs, a.median, a.p99, a.max, a.evals, b.median, b.p99, b.max, b.evals,
                 b.median / a.median, a.tracking_err_max * 1e3, a.tracking, a.steps);
   }
   std::printf("targets: median <= 150 us, p99 <= 1000 us, max <= 3000 us; analytic >= 5x faster than finite "

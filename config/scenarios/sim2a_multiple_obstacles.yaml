@@ -2,21 +2,22 @@
 # Stated by the paper: sphere r = 0.07 m at [0.26, 0.20, 0.20]; two cylinders r = 0.1 m, h = 0.3 m; circle r = 0.13 m
 # centred at [0.24, 0.24, 0.16] with normal [1, 0, 1].
 # Gaps filled here (not stated by the paper):
-#  - robot_base: mounted 0.31 m below the circle's centre, pointing up, so that the whole circle is within reach; the
-#    sphere is then right above the base and the body must bend around it to reach the circle.
-#  - cylinder positions and axes: two vertical cylinders standing on either side of the body (their surfaces 0.1 m
-#    from the base axis), so that the body is squeezed between them as it swings around the sphere.
+#  - robot_base: the base pose is not given. The robot is mounted facing the circle's plane, on the side opposite
+#    the sphere: 0.33 m from the circle's centre along -normal, its axis along the normal (pitch 45 deg). With the
+#    base at the origin half of the circle would be out of reach.
+#  - cylinder positions and axes: parallel to the robot's axis, 0.12 m along it from the base, 0.28 m to either side
+#    (their surfaces 0.18 m from the robot's axis), so that the body swings between them while the tip circles in
+#    front of the sphere, which sits 0.042 m behind the circle's plane and blocks the arc nearest to it. (Closer
+#    pillars, 0.20-0.22 m to either side, trap this local IK against a pillar for most of the lap: see the README.)
 #  - 600 targets per lap at dt = 0.01 s (about 0.14 m/s).
-#  - initial configuration: found by sampling for a start clear of every obstacle near the first target (a straight
-#    start would be inside the ball).
 name: sim2a_multiple_obstacles
-description: "Sim 2a: sphere and two cylinders; tilted circle around the sphere"
+description: "Sim 2a: sphere and two cylinders; tilted circle in front of the sphere"
 robot: ../robot.yaml
-robot_base: {position: [0.24, 0.24, -0.15], rpy: [0, 0, 0]}
-dt: 0.01
-safety_margin: 0.005
-limits: {max_step: 0.05, max_tip_speed: 0.5}
-initial_configuration: [0.329, 2.355, 0.068, 0.437, 1.309, -2.025]   # clear of all obstacles (>= 15 mm), tip 16 mm from the first target
+robot_base: {position: [0.0067, 0.24, -0.0733], rpy: [0, 0.7853981634, 0]}
+dt: 0.01                      # s
+safety_margin: 0.005          # m
+limits: {max_step: 0.05, max_tip_speed: 0.5}   # rad per (u, v) coordinate per step, m/s
+initial_configuration: [0.2, 0.0, 0.2, 0.0, 0.2, 0.0]
 trajectory:
   type: circle
   center: [0.24, 0.24, 0.16]
@@ -33,9 +34,11 @@ obstacles:
     type: cylinder
     radius: 0.1
     height: 0.3
-    position: [0.04, 0.24, 0.0]
+    position: [0.0916, 0.5200, 0.0116]
+    rpy: [0, 0.7853981634, 0]
   - name: cylinder_right
     type: cylinder
     radius: 0.1
     height: 0.3
-    position: [0.44, 0.24, 0.0]
+    position: [0.0916, -0.0400, 0.0116]
+    rpy: [0, 0.7853981634, 0]

@@ -59,6 +59,9 @@ using Clock = std::chrono::steady_clock;
 /// Length scale of the NLP [m]: objective and clearance constraints are expressed in units of it, so that the
 /// solver's tolerances and quasi-Newton model see numbers of order one.
 constexpr double kScale = 0.01;
+/// Length scale of the objective [m]: about the tip displacement per radian, so that the objective's Hessian in
+/// (u, v) is of order one and SLSQP's identity start for its quasi-Newton model is close to it.
+constexpr double kObjectiveScale = 0.3;
 /// Extra clearance [m] the NLP asks for beyond the margin, so that a solution at the solver's feasibility
 /// tolerance still passes the post-check, which uses the margin itself.
 constexpr double kMarginBuffer = 2e-6;
@@ -105,6 +108,15 @@ double boxDistance(const Region& r, const Eigen::Vector3d& p, Eigen::Vector3d& d
   const Eigen::Vector3d lo = r.center - 0.5 * r.size, hi = r.center + 0.5 * r.size;
   diff = p - p.cwiseMax(lo).cwiseMin(hi);
   return diff.norm();
+}
+
+/// The tracker's distance evaluator culls at the candidate cutoff beyond the margin: a culled pair reports a lower
+/// bound above it, which is all the tracker needs (it is neither a candidate nor a violation).
+DistanceOptions trackerDistanceOptions(const TrackerOptions& o) {
+  o.validate();  // before any member is built from the options
+  DistanceOptions d = o.distance;
+  d.broad_phase_cutoff = std::min(d.broad_phase_cutoff, o.safety_margin + o.candidate_cutoff + 0.005);
+  return d;
 }
 
 }  // namespace
@@ -170,7 +182,8 @@ struct Tracker::Impl {
   bool recovering = false;
 
   Impl(const RobotModel& m, const TrackerOptions& o)
-      : model(m), opt(o), data(m), dist(m, o.distance), tendons(m), solver(makeSlsqpSolver()), nx(m.numJoints()) {
+      : model(m), opt(o), data(m), dist(m, trackerDistanceOptions(o)), tendons(m), solver(makeSlsqpSolver()),
+        nx(m.numJoints()) {
     opt.validate();
     q = Eigen::VectorXd::Zero(nx);
     x_prev = Eigen::VectorXd::Zero(nx);
@@ -244,7 +257,7 @@ struct Tracker::Impl {
   /// Objective at the cached evaluation; gradient into grad if non-null.
   double objectiveFromCache(const double* x, double* grad) {
     Eigen::Map<const Eigen::VectorXd> xv(x, nx);
-    const double inv_s2 = 1.0 / (kScale * kScale);
+    const double inv_s2 = 1.0 / (kObjectiveScale * kObjectiveScale);
     double f = 0.0;
     if (mode == Mode::Region) {
       // Least change of configuration and tip position; the region itself is a hard constraint.
@@ -359,9 +372,10 @@ struct Tracker::Impl {
     problem.constraint_tol.assign(problem.m, 1e-9);
     problem.max_evaluations = opt.max_evaluations;
     problem.max_time = opt.max_time;
-    problem.xtol_abs = 1e-9;
-    problem.ftol_rel = 1e-14;
-    problem.ftol_abs = 1e-14;
+    // Stopping: 1e-7 rad moves the tip by < 0.1 um; the scaled objective is 0.5 (error / 1 cm)^2.
+    problem.xtol_abs = 1e-7;
+    problem.ftol_rel = 1e-8;
+    problem.ftol_abs = 1e-12;
     d.resize(nc);
     dgrad.resize(nc, nx);
     cvals.resize(problem.m);
@@ -490,6 +504,7 @@ struct Tracker::Impl {
   StepResult finish(StepResult& r, const Clock::time_point& t0) {
     r.solve_time_us = std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
     r.evaluations = evaluations;
+    r.clearance_constraints = static_cast<int>(cands.size());
     return r;
   }
 
@@ -498,6 +513,7 @@ struct Tracker::Impl {
     StepResult r;
     r.q = q;
     evaluations = 0;
+    cands.clear();
     obstacles = &obs;
     t = time;
     // Inputs.

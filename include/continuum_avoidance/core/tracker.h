@@ -62,6 +62,7 @@ struct StepResult {
   std::string closest_obstacle;      ///< name of the obstacle at min_clearance
   double solve_time_us = 0.0;        ///< [us] wall time of the step
   int evaluations = 0;               ///< objective evaluations
+  int clearance_constraints = 0;     ///< (body piece, obstacle part) pairs that were NLP constraints this step
   int nlopt_result = 0;              ///< NLopt result code (nlopt_result), or 0 if NLopt did not run
   std::string message;               ///< why the status (HOLD and INVALID_INPUT say what was wrong)
 };
