@@ -594,7 +594,14 @@ struct Tracker::Impl {
     std::string why;
     Check ck;
     for (int attempt = 0; attempt <= opt.max_resolves && !accepted; ++attempt) {
+      // One time budget for the whole step: re-solves get what the earlier attempts left.
+      const double left = opt.max_time - std::chrono::duration<double>(Clock::now() - t0).count();
+      if (attempt > 0 && left <= 0.0) {
+        why = "time budget used up" + (why.empty() ? "" : "; " + why);
+        break;
+      }
       buildProblem();
+      problem.max_time = std::max(left, 1e-5);
       std::vector<double> xs = attempt == 0 || !have_best ? std::vector<double>(x_prev.data(), x_prev.data() + nx) : best_x;
       have_best = false;
       best_f = HUGE_VAL;
