@@ -24,6 +24,23 @@ Eigen::Vector3d quaternionError(const Eigen::Quaterniond& q_desired, const Eigen
   return rotationVector(q_desired * q_measured.conjugate());
 }
 
+bool configurationFromImus(const RobotModel& model, const ImuSample* imus, Eigen::Ref<Eigen::VectorXd> q) {
+  const int n = model.numSegments();
+  if (q.size() != 2 * n) return false;
+  for (int k = 0; k < n; ++k)
+    if (!imus[k].q.coeffs().allFinite() || imus[k].q.norm() < 1e-6) return false;
+  Eigen::Quaterniond prev(model.base().R);
+  for (int k = 0; k < n; ++k) {
+    const Eigen::Quaterniond cur = imus[k].q.normalized();
+    const Eigen::Vector3d r = rotationVector(prev.conjugate() * cur);  // PCC: (-v, u, 0)
+    const double u = r.y(), v = -r.x();
+    q[2 * k] = std::hypot(u, v);
+    q[2 * k + 1] = q[2 * k] > 0 ? std::atan2(v, u) : 0.0;
+    prev = cur;
+  }
+  return true;
+}
+
 const char* controllerStatusName(ControllerStatus s) {
   switch (s) {
     case ControllerStatus::Ok: return "OK";
@@ -188,6 +205,7 @@ AttitudeController::AttitudeController(const RobotModel& model, const AttitudeCo
   prev_des_ = Eigen::VectorXd::Zero(m_);
   uv_m_ = Eigen::VectorXd::Zero(2 * n_);
   l_enc_ = l_geo_ = tautness_ = ldot_ = Eigen::VectorXd::Zero(m_);
+  zero_ff_ = Eigen::VectorXd::Zero(2 * n_);
 }
 
 void AttitudeController::reset() {
@@ -250,6 +268,15 @@ ControllerStatus AttitudeController::step(double now, const Eigen::Ref<const Eig
                                           const Eigen::Ref<const Eigen::VectorXd>& motor_position,
                                           const Eigen::Ref<const Eigen::VectorXd>& motor_speed,
                                           ControllerResult& out) {
+  return step(now, setpoint, zero_ff_, imus, motor_position, motor_speed, out);
+}
+
+ControllerStatus AttitudeController::step(double now, const Eigen::Ref<const Eigen::VectorXd>& setpoint,
+                                          const Eigen::Ref<const Eigen::VectorXd>& setpoint_uv_rate,
+                                          const ImuSample* imus,
+                                          const Eigen::Ref<const Eigen::VectorXd>& motor_position,
+                                          const Eigen::Ref<const Eigen::VectorXd>& motor_speed,
+                                          ControllerResult& out) {
   ++counters_.steps;
   out.bad_index = -1;
   out.speed_limited = false;
@@ -268,7 +295,9 @@ ControllerStatus AttitudeController::step(double now, const Eigen::Ref<const Eig
   }
   if (has_prev_ && dt > opt_.max_dt) return fail(ControllerStatus::DtTooLarge, -1, out);
   // --- inputs ---------------------------------------------------------------------------------------------
-  if (setpoint.size() != 2 * n_ || !setpoint.allFinite()) return fail(ControllerStatus::SetpointInvalid, -1, out);
+  if (setpoint.size() != 2 * n_ || !setpoint.allFinite() || setpoint_uv_rate.size() != 2 * n_ ||
+      !setpoint_uv_rate.allFinite())
+    return fail(ControllerStatus::SetpointInvalid, -1, out);
   if (motor_position.size() != m_ || motor_speed.size() != m_ || !motor_position.allFinite() ||
       !motor_speed.allFinite()) {
     int bad = -1;
@@ -295,13 +324,18 @@ ControllerStatus AttitudeController::step(double now, const Eigen::Ref<const Eig
     double ud = setpoint[2 * k] * std::cos(setpoint[2 * k + 1]);
     double vd = setpoint[2 * k] * std::sin(setpoint[2 * k + 1]);
     const double thd = std::hypot(ud, vd);
-    if (thd > seg.theta_max) {
+    const bool clamped = thd > seg.theta_max;
+    if (clamped) {
       ud *= seg.theta_max / thd;
       vd *= seg.theta_max / thd;
       ++counters_.setpoint_clamped;
     }
-    segmentLocalFrame(seg.length, 1.0, ud, vd, T, nullptr, nullptr);
+    segmentLocalFrame(seg.length, 1.0, ud, vd, T, dp, w);
     const Eigen::Quaterniond qd(T.R);
+    // Feed-forward: the desired end disk's angular velocity (relative to its base) of the setpoint's motion.
+    const Eigen::Vector3d omega_ff =
+        clamped ? Eigen::Vector3d::Zero()
+                : Eigen::Vector3d(w[0] * setpoint_uv_rate[2 * k] + w[1] * setpoint_uv_rate[2 * k + 1]);
     // Measured relative attitude and rate from the IMUs of segments k-1 (or the base) and k.
     const Eigen::Matrix3d Rm = R_world_[k].transpose() * R_world_[k + 1];
     const Eigen::Quaterniond qm(Rm);
@@ -317,7 +351,7 @@ ControllerStatus AttitudeController::step(double now, const Eigen::Ref<const Eig
     // Attitude loop (P).
     const Eigen::Vector3d e = quaternionError(qd, qm);
     out.attitude_error.col(k) = e;
-    Eigen::Vector3d omega_ref = opt_.attitude_kp * e;
+    Eigen::Vector3d omega_ref = opt_.attitude_kp * e + omega_ff;
     const double on = omega_ref.norm();
     if (on > opt_.max_attitude_rate) omega_ref *= opt_.max_attitude_rate / on;
     out.rate_reference.col(k) = omega_ref;

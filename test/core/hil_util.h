@@ -4,8 +4,13 @@
 /// encoded frames, no OS transport), conversions from device states to controller inputs, attitude errors.
 
 #include <gtest/gtest.h>
+#include <sys/ioctl.h>
+#include <unistd.h>
 
 #include <Eigen/Core>
+#include <chrono>
+#include <string>
+#include <thread>
 #include <vector>
 
 #include "continuum_avoidance/core/attitude_controller.h"
@@ -14,6 +19,24 @@
 
 namespace continuum_avoidance {
 namespace test {
+
+/// \brief Waits until `fd` has at least `n` bytes to read (at most 0.5 s): the lock step of the pty tests.
+inline void waitBytes(int fd, size_t n) {
+  if (fd < 0 || n == 0) return;
+  const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(500);
+  for (;;) {
+    int avail = 0;
+    if (ioctl(fd, FIONREAD, &avail) != 0 || static_cast<size_t>(avail) >= n) return;
+    if (std::chrono::steady_clock::now() > until) return;
+    std::this_thread::sleep_for(std::chrono::microseconds(20));
+  }
+}
+
+/// \brief A fresh symlink path for a test pty.
+inline std::string uniqueLink() {
+  static int n = 0;
+  return "/tmp/cr_hil_" + std::to_string(getpid()) + "_" + std::to_string(n++);
+}
 
 /// \brief Motor positions [rad] and speeds [rad/s] and IMU samples (stamped `now`) from a device state.
 inline void fromDeviceState(const protocol::DeviceState& st, double counts_per_rev, double now, Eigen::VectorXd& pos,

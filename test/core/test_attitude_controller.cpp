@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <iostream>
+#include <limits>
 #include <random>
 
 #include "continuum_avoidance/core/attitude_controller.h"
@@ -226,6 +227,61 @@ TEST_F(ControllerTest, AtTheSetpointWithTautTendonsTheCommandIsZero) {
   EXPECT_LT(r.attitude_error.norm(), 1e-9);
   EXPECT_LT(r.command.cwiseAbs().maxCoeff(), 1e-6);
   EXPECT_TRUE(expectNear(r.measured_q, q, 1e-9));
+}
+
+TEST_F(ControllerTest, ConfigurationFromImusInvertsTheEndRotations) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> th(0.01, 1.2), ph(-M_PI + 1e-3, M_PI - 1e-3);
+  Eigen::VectorXd q(6), back(6);
+  for (int i = 0; i < 200; ++i) {
+    for (int k = 0; k < 3; ++k) q[2 * k] = th(rng), q[2 * k + 1] = ph(rng);
+    std::vector<ImuSample> imus = imusAt(q, 0.0);
+    imus[1].q.coeffs() *= 1.05;  // the scale does not matter
+    ASSERT_TRUE(configurationFromImus(model, imus.data(), back));
+    ASSERT_TRUE(expectNear(back, q, 1e-9)) << "sample " << i;
+  }
+  std::vector<ImuSample> imus = imusAt(Eigen::VectorXd::Zero(6), 0.0);
+  ASSERT_TRUE(configurationFromImus(model, imus.data(), back));
+  EXPECT_TRUE(expectNear(back, Eigen::VectorXd::Zero(6), 1e-12));  // straight: phi = 0
+  back.setConstant(7.0);
+  imus[2].q.coeffs().setZero();
+  EXPECT_FALSE(configurationFromImus(model, imus.data(), back));
+  imus[2].q.coeffs() << std::nan(""), 0, 0, 1;
+  EXPECT_FALSE(configurationFromImus(model, imus.data(), back));
+  EXPECT_TRUE(expectNear(back, Eigen::VectorXd::Constant(6, 7.0), 0.0)) << "untouched on failure";
+  Eigen::VectorXd wrong(4);
+  EXPECT_FALSE(configurationFromImus(model, imusAt(q, 0.0).data(), wrong));
+}
+
+TEST_F(ControllerTest, FeedForwardIsTheSetpointVelocityAndZeroChangesNothing) {
+  opt.pretension = 0.0;
+  const Eigen::VectorXd q = q0();
+  const Eigen::VectorXd pos = motorsAt(q), speed = Eigen::VectorXd::Zero(12);
+  // Zero feed-forward: bit-identical to the plain step.
+  {
+    AttitudeController a(model, opt), b(model, opt);
+    ControllerResult ra = a.makeResult(), rb = b.makeResult();
+    Eigen::VectorXd qd = q;
+    qd[0] += 0.05;
+    for (int i = 0; i < 5; ++i) {
+      const double t = 0.002 * i;
+      a.step(t, qd, imusAt(q, t).data(), pos, speed, ra);
+      b.step(t, qd, Eigen::VectorXd::Zero(6), imusAt(q, t).data(), pos, speed, rb);
+      ASSERT_EQ(ra.status, rb.status);
+      ASSERT_TRUE(expectNear(ra.command, rb.command, 0.0));
+    }
+  }
+  // At the setpoint, the commanded (u, v) rates are the feed-forward itself (no error, no rate measured yet:
+  // Omega* = W uvdot_d, and W^+ W = I), below the limits.
+  AttitudeController c(model, opt);
+  ControllerResult r = c.makeResult();
+  Eigen::VectorXd ff(6);
+  ff << 0.2, -0.1, 0.05, 0.15, -0.12, 0.0;
+  c.step(0.0, q, ff, imusAt(q, 0.0).data(), pos, speed, r);
+  ASSERT_EQ(c.step(0.002, q, ff, imusAt(q, 0.002).data(), pos, speed, r), ControllerStatus::Ok);
+  // The rate loop adds kp * W^+ (Omega* - 0) = kp * ff on top of the feed-forward path W^+ Omega* = ff.
+  EXPECT_TRUE(expectNear(r.uv_rate, (1.0 + opt.rate_kp) * ff, 1e-9));
+  EXPECT_LT(r.attitude_error.norm(), 1e-9);
 }
 
 TEST_F(ControllerTest, CommandsMoveTowardTheSetpointThroughTheTendonMap) {
@@ -458,6 +514,20 @@ TEST_F(GuardTest, NanSetpoint) {
   c->step(t, bad, imusAt(qm, t).data(), pos, speed, *r);
   expectSafe(ControllerStatus::SetpointInvalid);
   expectLatched(ControllerStatus::SetpointInvalid);
+}
+
+TEST_F(GuardTest, NanOrWrongSizeFeedForward) {
+  t += 0.002;
+  Eigen::VectorXd ff = Eigen::VectorXd::Zero(6);
+  ff[1] = std::numeric_limits<double>::infinity();
+  c->step(t, qd, ff, imusAt(qm, t).data(), pos, speed, *r);
+  expectSafe(ControllerStatus::SetpointInvalid);
+  expectLatched(ControllerStatus::SetpointInvalid);
+  t += 0.002;
+  EXPECT_EQ(c->step(t, qd, Eigen::VectorXd::Zero(5), imusAt(qm, t).data(), pos, speed, *r),
+            ControllerStatus::SetpointInvalid);
+  EXPECT_EQ(r->command.norm(), 0.0);
+  EXPECT_TRUE(c->latched());
 }
 
 TEST_F(GuardTest, WrongSizeSetpoint) {

@@ -22,22 +22,8 @@ using protocol::MsgType;
 namespace {
 constexpr double T = 0.002;  // control period [s] (500 Hz)
 
-/// Waits until `fd` has at least `n` bytes to read (at most 0.5 s).
-void waitBytes(int fd, size_t n) {
-  if (fd < 0 || n == 0) return;
-  const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(500);
-  for (;;) {
-    int avail = 0;
-    if (ioctl(fd, FIONREAD, &avail) != 0 || static_cast<size_t>(avail) >= n) return;
-    if (std::chrono::steady_clock::now() > until) return;
-    std::this_thread::sleep_for(std::chrono::microseconds(20));
-  }
-}
-
-std::string uniqueLink() {
-  static int n = 0;
-  return "/tmp/cr_hil_" + std::to_string(getpid()) + "_" + std::to_string(n++);
-}
+using test::uniqueLink;
+using test::waitBytes;
 
 class Hil : public ::testing::Test {
  protected:

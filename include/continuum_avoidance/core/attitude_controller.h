@@ -2,7 +2,8 @@
 /// \file attitude_controller.h
 /// \brief The paper's dual-loop IMU attitude controller (Section II-B, eqs. (9)-(13)), per segment:
 ///
-///     attitude loop   Omega*_k = Kp_a e_k,   e_k = rotvec(q_d,k * q_m,k^-1)               (multiplicative error)
+///     attitude loop   Omega*_k = Kp_a e_k + W_d,k uvdot_d,k,   e_k = rotvec(q_d,k * q_m,k^-1)   (multiplicative error;
+///                     uvdot_d,k: the optional setpoint velocity feed-forward, W_d,k: W at the desired pose)
 ///     rate loop       uvdot_k  = W_k^+ Omega*_k + Kp_r e_w,k + Ki_r int e_w,k,  e_w,k = W_k^+ (Omega*_k - omega_k)
 ///     tendons         ldot     = A uvdot + pretension term,   motors  w_des = -ldot / r_spool
 ///     motor loop      u_i      = w_des,i + Kp_m e_i + Ki_m int e_i + Kd_m de_i/dt,  e_i = w_des,i - w_meas,i
@@ -39,6 +40,13 @@ Eigen::Vector3d rotationVector(const Eigen::Quaterniond& q);
 /// \brief The multiplicative attitude error: rotation vector of q_d * q_m^-1 [rad], i.e. the rotation (in the
 /// frame both are expressed in) that takes the measured attitude to the desired one: q_d = exp(e) q_m.
 Eigen::Vector3d quaternionError(const Eigen::Quaterniond& q_desired, const Eigen::Quaterniond& q_measured);
+
+/// \brief The configuration [theta_1, phi_1, ...] [rad] measured by the end-disk IMUs (n = model.numSegments()
+/// samples, orientations in the world frame): segment k's relative attitude R_k-1^T R_k (R_-1 = the base's
+/// orientation) through the inverse of the PCC end rotation, whose rotation vector is (-v, u, 0): theta = |(u, v)|,
+/// phi = atan2(v, u) (phi = 0 at theta = 0); a measured twist component is ignored. Exact for theta < pi.
+/// Returns false, with `q` untouched, if a quaternion is non-finite or (near) zero. Does not allocate.
+bool configurationFromImus(const RobotModel& model, const ImuSample* imus, Eigen::Ref<Eigen::VectorXd> q);
 
 /// \brief Gains and limits of one motor speed loop.
 struct SpeedPidGains {
@@ -163,6 +171,15 @@ class AttitudeController {
   ControllerStatus step(double now, const Eigen::Ref<const Eigen::VectorXd>& setpoint, const ImuSample* imus,
                         const Eigen::Ref<const Eigen::VectorXd>& motor_position,
                         const Eigen::Ref<const Eigen::VectorXd>& motor_speed, ControllerResult& out);
+  /// \brief The same with a setpoint velocity feed-forward (a moving setpoint is then followed without the
+  /// attitude loop's lag of |velocity| / Kp_a).
+  /// \param setpoint_uv_rate d/dt of the setpoint in (u, v) = theta (cos phi, sin phi) coordinates
+  /// [du_1, dv_1, ...] [rad/s] (size 2n; zero: no feed-forward). Non-finite or wrong size: SetpointInvalid (latched).
+  /// It is dropped for a segment whose setpoint is clamped to theta_max.
+  ControllerStatus step(double now, const Eigen::Ref<const Eigen::VectorXd>& setpoint,
+                        const Eigen::Ref<const Eigen::VectorXd>& setpoint_uv_rate, const ImuSample* imus,
+                        const Eigen::Ref<const Eigen::VectorXd>& motor_position,
+                        const Eigen::Ref<const Eigen::VectorXd>& motor_speed, ControllerResult& out);
 
   /// \brief Clears the latch, the integrators, the filters and the timing (the next step is a FirstStep).
   void reset();
@@ -201,7 +218,7 @@ class AttitudeController {
   SpeedPidGains gains_;
   Eigen::VectorXd prev_des_;
   // scratch
-  Eigen::VectorXd uv_m_, l_enc_, l_geo_, tautness_, ldot_;
+  Eigen::VectorXd uv_m_, l_enc_, l_geo_, tautness_, ldot_, zero_ff_;
   std::vector<Eigen::Matrix3d> R_world_;
   ControllerCounters counters_;
 };
