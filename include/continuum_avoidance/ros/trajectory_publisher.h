@@ -1,0 +1,57 @@
+#pragma once
+/// \file trajectory_publisher.h
+/// \brief trajectory_publisher: a scenario's trajectory -> one target per period at the scenario's rate
+/// (1 / dt, or `rate`), and the path as a marker.
+///
+/// Publishes `target` (geometry_msgs/PointStamped; point modes) or `target_region` (TargetRegion; region mode),
+/// `trajectory_markers` (MarkerArray, latched: the path, and the current target) and `~done` (std_msgs/Bool,
+/// latched: true once the last target has been published). After the end, the last target is repeated (so that the
+/// tracker does not see a stale target) unless `loop` restarts the trajectory. Starts `start_delay` [s] after the
+/// first subscriber to the target topic appears. A backward time jump restarts the trajectory.
+
+#include <ros/ros.h>
+
+#include <memory>
+#include <string>
+
+#include "continuum_avoidance/core/scenario.h"
+#include "continuum_avoidance/ros/params.h"
+#include "continuum_avoidance/ros/time_jump.h"
+
+namespace continuum_avoidance {
+
+struct TrajectoryPublisherOptions {
+  std::string scenario_file;  ///< scenario name (config/scenarios/NAME.yaml) or path; required
+  std::string world_frame;    ///< required
+  double rate = 0.0;          ///< [Hz] target rate; 0: the scenario's 1 / dt
+  bool loop = false;          ///< restart at the first target after the last
+  double start_delay = 1.0;   ///< [s] wait after the first subscriber before the first target
+  int laps = 1;               ///< repetitions of the trajectory before `done` (loop: ignored)
+
+  static TrajectoryPublisherOptions load(ParamReader& reader);
+};
+
+class TrajectoryPublisher {
+ public:
+  TrajectoryPublisher(ros::NodeHandle nh, ros::NodeHandle pnh);
+  bool init();
+
+ private:
+  void onTimer(const ros::TimerEvent& e);
+  void publishPath();
+  void restart();
+
+  ros::NodeHandle nh_, pnh_;
+  TrajectoryPublisherOptions opt_;
+  Scenario scenario_;
+  bool region_ = false;
+  size_t index_ = 0;       ///< next target
+  int lap_ = 0;
+  bool done_ = false;
+  ros::Time first_subscriber_;
+  TimeJumpDetector jump_;
+  ros::Publisher target_pub_, markers_pub_, done_pub_;
+  ros::Timer timer_;
+};
+
+}  // namespace continuum_avoidance
