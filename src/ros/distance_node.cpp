@@ -10,14 +10,16 @@ namespace continuum_avoidance {
 
 DistanceNodeOptions DistanceNodeOptions::load(ParamReader& r) {
   DistanceNodeOptions o;
-  r.string("robot_file", o.robot_file);
+  r.optionalString("scenario_file", o.scenario_file, true);
+  if (o.scenario_file.empty()) r.string("robot_file", o.robot_file);
+  else r.optionalString("robot_file", o.robot_file, true);
   r.string("world_frame", o.world_frame);
   r.number("safety_margin", o.safety_margin, 0.0, 1.0, true);
   r.number("obstacle_timeout", o.obstacle_timeout, 0.0, 3600.0, true);
   r.optionalNumber("max_rate", o.max_rate, 0.0, 10000.0, true);
   r.optionalInteger("pieces_per_segment", o.distance.pieces_per_segment, 1, 1000);
   r.optionalNumber("broad_phase_cutoff", o.distance.broad_phase_cutoff, 0.0, 100.0, true);
-  r.checkKnownKeys({"robot_file", "world_frame", "safety_margin", "obstacle_timeout", "max_rate",
+  r.checkKnownKeys({"robot_file", "scenario_file", "world_frame", "safety_margin", "obstacle_timeout", "max_rate",
                     "pieces_per_segment", "broad_phase_cutoff"});
   return o;
 }
@@ -32,7 +34,7 @@ bool DistanceNode::init() {
     return false;
   }
   try {
-    model_ = std::make_unique<RobotModel>(RobotModel::fromYamlFile(opt_.robot_file));
+    model_ = loadNodeRobot(opt_.robot_file, opt_.scenario_file);
     data_ = std::make_unique<KinematicsData>(*model_);
     evaluator_ = std::make_unique<DistanceEvaluator>(*model_, opt_.distance);
   } catch (const std::exception& e) {

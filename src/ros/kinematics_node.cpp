@@ -10,13 +10,15 @@ namespace continuum_avoidance {
 
 KinematicsNodeOptions KinematicsNodeOptions::load(ParamReader& r) {
   KinematicsNodeOptions o;
-  r.string("robot_file", o.robot_file);
+  r.optionalString("scenario_file", o.scenario_file, true);
+  if (o.scenario_file.empty()) r.string("robot_file", o.robot_file);
+  else r.optionalString("robot_file", o.robot_file, true);
   r.string("world_frame", o.world_frame);
   r.optionalString("frame_prefix", o.frame_prefix, true);
   r.optionalNumber("marker_rate", o.marker_rate, 0.0, 1000.0, true);
   r.optionalInteger("trail_length", o.trail_length, 0, 100000);
   r.optionalInteger("backbone_samples", o.backbone_samples, 2, 10000);
-  r.checkKnownKeys({"robot_file", "world_frame", "frame_prefix", "marker_rate", "trail_length", "backbone_samples"});
+  r.checkKnownKeys({"robot_file", "scenario_file", "world_frame", "frame_prefix", "marker_rate", "trail_length", "backbone_samples"});
   return o;
 }
 
@@ -30,9 +32,9 @@ bool KinematicsNode::init() {
     return false;
   }
   try {
-    model_ = std::make_unique<RobotModel>(RobotModel::fromYamlFile(opt_.robot_file));
+    model_ = loadNodeRobot(opt_.robot_file, opt_.scenario_file);
   } catch (const std::exception& e) {
-    ROS_FATAL("kinematics_node: %s/robot_file: %s", pnh_.getNamespace().c_str(), e.what());
+    ROS_FATAL("kinematics_node: %s", e.what());
     return false;
   }
   data_ = std::make_unique<KinematicsData>(*model_);

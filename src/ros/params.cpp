@@ -2,7 +2,10 @@
 
 #include <ros/ros.h>
 
+#include "continuum_avoidance/core/scenario.h"
+
 #include <cmath>
+#include <cstdlib>
 #include <sstream>
 
 namespace continuum_avoidance {
@@ -50,6 +53,16 @@ bool ParamReader::readNumber(const std::string& key, double& out, double min, do
     x = static_cast<double>(vv);
   } else if (v->getType() == XmlRpc::XmlRpcValue::TypeInt) {
     x = static_cast<int>(vv);
+  } else if (v->getType() == XmlRpc::XmlRpcValue::TypeString) {
+    const std::string text = static_cast<std::string>(vv);
+    char* end = nullptr;
+    std::strtod(text.c_str(), &end);
+    if (!text.empty() && end && *end == '\0')
+      add(key, "must be a number (got the string '" + text + "': YAML 1.1 reads an exponent without a '.' as a "
+               "string; write it as 1.0e-6)");
+    else
+      add(key, "must be a number (got the string '" + text + "')");
+    return false;
   } else {
     add(key, "must be a number");
     return false;
@@ -214,6 +227,11 @@ std::string resolveScenarioPath(const std::string& name) {
       (name.size() > 5 && name.compare(name.size() - 5, 5, ".yaml") == 0))
     return name;
   return packageDirectory() + "/config/scenarios/" + name + ".yaml";
+}
+
+std::shared_ptr<const RobotModel> loadNodeRobot(const std::string& robot_file, const std::string& scenario_file) {
+  if (!scenario_file.empty()) return loadScenarioFile(resolveScenarioPath(scenario_file)).robot;
+  return std::make_shared<RobotModel>(RobotModel::fromYamlFile(robot_file));
 }
 
 }  // namespace continuum_avoidance

@@ -314,7 +314,8 @@ void TrackerNode::step(const ros::Time& now, bool triggered_by_target, Clock::ti
         tracker_->reset(measured_);
       }
     }
-    const double t = (now - obstacles_stamp_).toSec();
+    // The core evaluates obstacles at the time the result is in place: the end of this step.
+    const double t = (now - obstacles_stamp_).toSec() + opt_.tracker.dt;
     StepResult r;
     try {
       r = region_mode_ ? tracker_->stepRegion(region_, obstacles_, t) : tracker_->step(target_, obstacles_, t);

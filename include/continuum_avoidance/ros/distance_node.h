@@ -26,7 +26,8 @@
 namespace continuum_avoidance {
 
 struct DistanceNodeOptions {
-  std::string robot_file;         ///< required
+  std::string robot_file;         ///< required without scenario_file
+  std::string scenario_file;      ///< optional: the robot (with the scenario's robot_base) from this scenario
   std::string world_frame;        ///< required
   double safety_margin = 0.005;   ///< [m] for the colours of the witness lines only; required
   double obstacle_timeout = 0.5;  ///< [s] obstacles older than this are not used; required
@@ -50,7 +51,7 @@ class DistanceNode {
 
   ros::NodeHandle nh_, pnh_;
   DistanceNodeOptions opt_;
-  std::unique_ptr<RobotModel> model_;
+  std::shared_ptr<const RobotModel> model_;
   std::unique_ptr<KinematicsData> data_;
   std::unique_ptr<DistanceEvaluator> evaluator_;
   DistanceResult result_;

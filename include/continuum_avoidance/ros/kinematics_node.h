@@ -27,7 +27,8 @@ namespace continuum_avoidance {
 
 /// \brief Options of kinematics_node.
 struct KinematicsNodeOptions {
-  std::string robot_file;         ///< robot description file (config/robot.yaml format); required
+  std::string robot_file;         ///< robot description file (config/robot.yaml format); required without scenario_file
+  std::string scenario_file;      ///< optional: the robot (with the scenario's robot_base) from this scenario
   std::string world_frame;        ///< frame of the robot base pose; required
   std::string frame_prefix = "cr_";  ///< prefix of the robot's tf frames (must match the URDF's)
   double marker_rate = 30.0;      ///< [Hz] maximum rate of the body markers (tf is published for every message)
@@ -50,7 +51,7 @@ class KinematicsNode {
 
   ros::NodeHandle nh_, pnh_;
   KinematicsNodeOptions opt_;
-  std::unique_ptr<RobotModel> model_;
+  std::shared_ptr<const RobotModel> model_;
   std::unique_ptr<KinematicsData> data_;
   RobotFrameNames names_;
   std::vector<Frame> disks_;

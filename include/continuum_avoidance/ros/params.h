@@ -7,10 +7,12 @@
 #include <xmlrpcpp/XmlRpcValue.h>
 
 #include <Eigen/Core>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "continuum_avoidance/core/errors.h"
+#include "continuum_avoidance/core/robot_model.h"
 
 namespace ros {
 class NodeHandle;
@@ -75,5 +77,9 @@ std::string resolveScenarioPath(const std::string& name_or_path);
 
 /// \brief The package's source directory (config/, launch/, ...).
 std::string packageDirectory();
+
+/// \brief The robot of a node: from `scenario_file` (its robot, including its robot_base) if that is non-empty,
+/// else from `robot_file`. Throws ConfigError naming the file, key and problem.
+std::shared_ptr<const RobotModel> loadNodeRobot(const std::string& robot_file, const std::string& scenario_file);
 
 }  // namespace continuum_avoidance

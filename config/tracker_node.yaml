@@ -1,0 +1,25 @@
+# tracker_node parameters (loaded into the node's private namespace by the launch files).
+# Every key is required unless marked "optional"; a missing or invalid key stops the node at start-up naming it.
+# robot_file / scenario_file / world_frame are set by the launch files.
+
+rate: 100.0                 # Hz, control rate; the tracker's dt is 1/rate (default: 100)
+step_on_target: true        # optional; a new target triggers a step at once, so a target's latency is the solve
+                            # time, not up to a period; the timer keeps the rate when targets stop (default: true)
+target_timeout: 0.2         # s, a target older than this (receipt time): HOLD, "stale target" (default: 0.2)
+obstacle_timeout: 0.5       # s, an obstacle array older than this: HOLD, "stale obstacles" (default: 0.5)
+configuration_timeout: 0.2  # s, a measured configuration older than this: HOLD, then restart from the measured
+                            # configuration when it is fresh again (default: 0.2)
+resync_threshold: 0.2       # rad, max |measured - setpoint| in (u, v) before the tracker restarts from the measured
+                            # configuration (default: 0.2)
+
+# Tracker (core TrackerOptions). With scenario_file, safety_margin, max_step and max_tip_speed come from the scenario.
+safety_margin: 0.005        # m, minimum clearance of the body to every obstacle (default: 0.005)
+max_step: 0.05              # rad, bound on |q - q_prev| per (u, v) coordinate per step (default: 0.05)
+max_tip_speed: 0.5          # m/s, bound on the tip speed (default: 0.5)
+tracking_tolerance: 1.0e-4  # m, tip error below which a step is TRACKING (default: 1e-4)
+regularization: 1.0e-6      # m^2/rad^2, weight of 0.5 |q - q_prev|^2 in the objective (default: 1e-6)
+max_evaluations: 100        # NLopt maxeval per step (default: 100)
+max_time: 0.002             # s, NLopt maxtime per step; must be < 1/rate (default: 0.002)
+tendon_stroke: 0.0          # optional; m, |delta_l| bound per tendon, 0 disables it (default: 0)
+pieces_per_segment: 8       # optional; convex pieces covering each segment (default: 8)
+broad_phase_cutoff: 0.1     # optional; m, pairs farther apart than this are culled; must be > safety_margin (default: 0.1)
