@@ -12,7 +12,7 @@
   <arg name="rate" default="1.0" doc="playback rate factor"/>
   <arg name="start_delay" default="1.0" doc="s, rosbag play --delay, so that the nodes are up before the first message"/>
   <arg name="world_frame" default="world"/>
-  <arg name="scenario" default="" doc="optional: the recorded scenario's name (its robot base); empty: robot_file"/>
+  <arg name="scenario" default="" doc="the scenario the bag was recorded with (its robot_base places the robot); empty: robot_file's base"/>
   <arg name="robot_file" default="$(find continuum_avoidance)/config/robot.yaml"/>
   <arg name="rviz_config" default="$(find continuum_avoidance)/rviz/continuum.rviz"/>
   <arg name="loop_flag" value="--loop" if="$(arg loop)"/>
@@ -26,7 +26,7 @@
   <node pkg="rosbag" type="play" name="player" output="screen"
         args="--clock --delay=$(arg start_delay) --rate=$(arg rate) $(arg loop_flag) $(arg bag)
               /tf:=/tf_recorded /clearances:=/clearances_recorded /robot_markers:=/robot_markers_recorded
-              /clearance_markers:=/clearance_markers_recorded /robot_description:=/robot_description_recorded"/>
+              /clearance_markers:=/clearance_markers_recorded"/>
 
   <include file="$(find continuum_avoidance)/launch/visualisation.launch">
     <arg name="scenario_file" value="$(arg scenario_file)"/>

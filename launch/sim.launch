@@ -67,7 +67,7 @@
   <node if="$(arg record)" pkg="rosbag" type="record" name="recorder"
         args="-O $(arg bag) /measured_configuration /setpoint /target /target_region /obstacles /tracking_status
               /clearances /tf /tf_static /robot_markers /obstacle_markers /trajectory_markers /clearance_markers
-              /status_markers /robot_description"/>
+              /status_markers"/>
 
   <node if="$(arg metrics)" pkg="continuum_avoidance" type="sim_metrics.py" name="sim_metrics" output="screen"
         required="true">
