@@ -1,0 +1,128 @@
+#!/usr/bin/python3
+"""Benchmark of tracker_node in a running sim (not a test): sustained rate and the latency from a target's arrival to
+its setpoint, on sim2a_multiple_obstacles (3 obstacles), with the tracker, the robot simulator and the targets at
+--rate Hz (default 500).
+
+Starts sim.launch headless on its own ROS master, warms up, then records every TrackingStatus for --duration s
+(default 60) and prints:
+  - sustained rate: control steps per second; missed cycles: gaps between consecutive steps longer than 1.5 periods;
+  - latency, target arrival in tracker_node -> setpoint published (measured in the node, steady clock): median, p99,
+    max;
+  - end-to-end latency, target stamped by trajectory_publisher -> TrackingStatus received here (two TCPROS hops and
+    this Python subscriber's scheduling on top of the above);
+  - solve time of the core step.
+usage: scripts/bench_tracker_node.py [--rate HZ] [--duration S] [--warmup S] [--scenario NAME]
+"""
+import argparse
+import math
+import os
+import signal
+import socket
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+
+import yaml
+
+
+def pct(v, p):
+    if not v:
+        return float("nan")
+    s = sorted(v)
+    return s[min(len(s) - 1, max(0, int(math.ceil(p / 100.0 * len(s))) - 1))]
+
+
+def free_port():
+    s = socket.socket()
+    s.bind(("localhost", 0))
+    p = s.getsockname()[1]
+    s.close()
+    return p
+
+
+def main():
+    ap = argparse.ArgumentParser(description="tracker_node rate and latency benchmark")
+    ap.add_argument("--rate", type=float, default=500.0)
+    ap.add_argument("--duration", type=float, default=60.0)
+    ap.add_argument("--warmup", type=float, default=8.0)
+    ap.add_argument("--scenario", default="sim2a_multiple_obstacles")
+    a = ap.parse_args()
+    here = os.path.dirname(os.path.abspath(__file__))
+    with open(os.path.join(here, "..", "config", "tracker_node.yaml")) as f:
+        cfg = yaml.safe_load(f)
+    period = 1.0 / a.rate
+    cfg["max_time"] = min(cfg["max_time"], 0.75 * period)  # the solver budget must fit in the period
+    tmp = tempfile.NamedTemporaryFile("w", suffix=".yaml", delete=False)
+    yaml.safe_dump(cfg, tmp)
+    tmp.close()
+    port = free_port()
+    os.environ["ROS_MASTER_URI"] = "http://localhost:%d" % port
+    log = open(os.path.join(tempfile.gettempdir(), "bench_tracker_node.log"), "w")
+    sim = subprocess.Popen(["roslaunch", "-p", str(port), "continuum_avoidance", "sim.launch", "rviz:=false",
+                            "loop:=true", "scenario:=" + a.scenario, "tracker_rate:=%g" % a.rate,
+                            "target_rate:=%g" % a.rate, "tracker_config:=" + tmp.name],
+                           stdout=log, stderr=subprocess.STDOUT, preexec_fn=os.setsid)
+    try:
+        import rospy
+        from continuum_avoidance.msg import TrackingStatus
+        time.sleep(3.0)
+        rospy.init_node("bench_tracker_node", anonymous=True, disable_signals=True)
+        lock = threading.Lock()
+        rec = {"on": False, "rows": []}
+
+        def cb(s):
+            t = time.time()
+            with lock:
+                if rec["on"]:
+                    rec["rows"].append((t, s.header.stamp.to_sec(), s.latency_us, s.target_stamp.to_sec(),
+                                        s.solve_time_us, s.status_name, s.steps))
+        rospy.Subscriber("tracking_status", TrackingStatus, cb, queue_size=10000, tcp_nodelay=True)
+        time.sleep(a.warmup)
+        with lock:
+            rec["on"] = True
+        t0 = time.time()
+        time.sleep(a.duration)
+        with lock:
+            rec["on"] = False
+            rows = list(rec["rows"])
+        t1 = time.time()
+    finally:
+        os.killpg(sim.pid, signal.SIGINT)
+        try:
+            sim.wait(20)
+        except subprocess.TimeoutExpired:
+            os.killpg(sim.pid, signal.SIGKILL)
+        os.unlink(tmp.name)
+    steps = [r for r in rows if r[6] > 0]
+    if len(steps) < 2:
+        print("no tracker steps recorded (see %s)" % log.name, file=sys.stderr)
+        return 1
+    span = steps[-1][1] - steps[0][1]
+    gaps = [b[1] - a_[1] for a_, b in zip(steps, steps[1:])]
+    missed = sum(int(round(g / period)) - 1 for g in gaps if g > 1.5 * period)
+    lat = [r[2] for r in steps if r[2] >= 0]
+    e2e = [1e6 * (r[0] - r[3]) for r in steps if r[2] >= 0 and r[3] > 0]
+    solve = [r[4] for r in steps if r[4] > 0]
+    statuses = {}
+    for r in steps:
+        statuses[r[5]] = statuses.get(r[5], 0) + 1
+    print("tracker_node benchmark: scenario %s, rate %g Hz (targets and robot simulator at the same rate), %.1f s"
+          % (a.scenario, a.rate, t1 - t0))
+    print("  steps %d over %.2f s: sustained rate %.1f Hz; cycles expected %d; missed cycles %d; longest gap "
+          "%.2f ms; target-triggered steps %d, timer steps %d"
+          % (len(steps), span, (len(steps) - 1) / span, int(round(span / period)) + 1, missed, 1e3 * max(gaps),
+             len(lat), len(steps) - len(lat)))
+    print("  latency target arrival -> setpoint published (in tracker_node) [us]: median %.0f, p99 %.0f, max %.0f"
+          % (pct(lat, 50), pct(lat, 99), max(lat) if lat else float("nan")))
+    print("  end-to-end target stamp -> status received by this script [us]:      median %.0f, p99 %.0f, max %.0f"
+          % (pct(e2e, 50), pct(e2e, 99), max(e2e) if e2e else float("nan")))
+    print("  core solve time per step [us]:                                       median %.0f, p99 %.0f, max %.0f"
+          % (pct(solve, 50), pct(solve, 99), max(solve) if solve else float("nan")))
+    print("  statuses: %s" % ", ".join("%s %d" % kv for kv in sorted(statuses.items())))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
