@@ -70,3 +70,11 @@ if(CA_CORE_COMPLETE)
     endforeach()
   endif()
 endif()
+
+# Every launch file parses and names only existing packages, nodes and files.
+if(CATKIN_ENABLE_TESTING)
+  find_package(roslaunch QUIET)
+  if(roslaunch_FOUND)
+    roslaunch_add_file_check(launch)
+  endif()
+endif()

@@ -1,6 +1,7 @@
 #!/usr/bin/python3
 """ROS node of sim.launch metrics:=true: records every tracker step (TrackingStatus + setpoint) from the first step
-to the end of the trajectory, writes them as a CSV with the columns of `cr_cli track` (so scripts/plot_run.py can
+to the end of the trajectory, writes them as a CSV with the columns of `cr_cli track`
+(and the table next to it, CSV_metrics.txt) (so scripts/plot_run.py can
 plot it), prints a metrics table (steps, error, min clearance, solve time median/p99/max, statuses), optionally
 writes the plot, and exits (the node is required="true": the launch stops with it).
 
@@ -125,7 +126,10 @@ def main():
         print("[sim_metrics] no tracker step was recorded", file=sys.stderr)
         sys.exit(1)
     m.write()
-    print(m.table())
+    table = m.table()
+    print(table)
+    with open(os.path.splitext(m.csv)[0] + "_metrics.txt", "w") as f:
+        f.write(table.strip() + "\n")
     sys.stdout.flush()
     if m.plot:
         script = os.path.join(os.path.dirname(os.path.abspath(__file__)), "plot_run.py")
