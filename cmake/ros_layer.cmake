@@ -68,13 +68,10 @@ if(CA_CORE_COMPLETE)
         add_rostest(test/rostest/${tname} DEPENDENCIES ${CA_ROSTEST_DEPS})
       endif()
     endforeach()
-  endif()
-endif()
-
-# Every launch file parses and names only existing packages, nodes and files.
-if(CATKIN_ENABLE_TESTING)
-  find_package(roslaunch QUIET)
-  if(roslaunch_FOUND)
-    roslaunch_add_file_check(launch)
+    # Every launch file parses and names only existing packages, nodes and files.
+    find_package(roslaunch QUIET)
+    if(roslaunch_FOUND)
+      roslaunch_add_file_check(launch)
+    endif()
   endif()
 endif()
