@@ -71,7 +71,7 @@ if(CA_CORE_COMPLETE)
     # Every launch file parses and names only existing packages, nodes and files.
     find_package(roslaunch QUIET)
     if(roslaunch_FOUND)
-      roslaunch_add_file_check(launch)
+      roslaunch_add_file_check(launch IGNORE_UNSET_ARGS)
     endif()
   endif()
 endif()

@@ -126,7 +126,9 @@ class RecordReplay(unittest.TestCase):
                 self.assertEqual((p.obstacle, p.piece, p.part, p.culled), (q.obstacle, q.piece, q.part, q.culled))
                 worst = max(worst, abs(p.distance - q.distance))
         print("clearances: max difference %.3g m" % worst)
-        self.assertLess(worst, 1e-9)
+        # GJK warm-starts from the previous query, so a distance depends on the history at the level of the core's
+        # stated accuracy (1e-6 m); the frames are a pure function of the configuration and must be exact.
+        self.assertLess(worst, 1e-6)
 
 
 if __name__ == "__main__":
