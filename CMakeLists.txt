@@ -72,7 +72,7 @@ add_dependencies(continuum_avoidance_core continuum_avoidance_core_ros_free_chec
 set_target_properties(continuum_avoidance_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(continuum_avoidance_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> ${EIGEN3_INCLUDE_DIR})
-target_link_libraries(continuum_avoidance_core PUBLIC PkgConfig::CCD PkgConfig::NLOPT PkgConfig::YAMLCPP)
+target_link_libraries(continuum_avoidance_core PUBLIC PkgConfig::CCD PkgConfig::NLOPT PkgConfig::YAMLCPP util)
 target_compile_definitions(continuum_avoidance_core PUBLIC
   CA_PACKAGE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 
@@ -87,9 +87,31 @@ if(NOT CA_CORE_ONLY)
 endif()
 
 # ---------------------------------------------------------------------------------------------------------------
+# Tools: cr_device_sim (the motor/IMU microcontroller on a pty, no ROS) and cr_hil_bench (closed loop over a pty)
+# ---------------------------------------------------------------------------------------------------------------
+foreach(tool cr_device_sim cr_hil_bench)
+  add_executable(${tool} ${CMAKE_CURRENT_SOURCE_DIR}/src/tools/${tool}.cpp)
+  target_link_libraries(${tool} continuum_avoidance_core pthread)
+  if(NOT CA_CORE_ONLY)
+    set_target_properties(${tool} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
+  endif()
+endforeach()
+
+# ---------------------------------------------------------------------------------------------------------------
 # Core tests: every test/core/test_*.cpp is one gtest executable linked only to the core.
 # ---------------------------------------------------------------------------------------------------------------
 file(GLOB CA_CORE_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test/core/test_*.cpp)
+# FCL (libfcl-dev) is a test and benchmark dependency only: core tests whose file name contains "fcl" link it
+# (an independent distance reference). Same Eigen ABI everywhere: EIGEN_MAX_ALIGN_BYTES=16, no -march=native.
+find_package(fcl QUIET)
+function(ca_link_fcl_if_needed target name)
+  if(name MATCHES "fcl")
+    if(NOT fcl_FOUND)
+      message(FATAL_ERROR "${name} needs FCL (apt-get install libfcl-dev; see scripts/install_deps.sh)")
+    endif()
+    target_link_libraries(${target} fcl)
+  endif()
+endfunction()
 if(CA_CORE_ONLY)
   enable_testing()
   find_package(GTest REQUIRED)
@@ -98,6 +120,7 @@ if(CA_CORE_ONLY)
     add_executable(core_${name} ${src} ${CMAKE_CURRENT_SOURCE_DIR}/test/core/gtest_main.cpp)
     target_link_libraries(core_${name} continuum_avoidance_core GTest::gtest pthread)
     target_compile_definitions(core_${name} PRIVATE CR_CLI_PATH="$<TARGET_FILE:cr_cli>" CA_CMAKE_COMMAND="${CMAKE_COMMAND}")
+    ca_link_fcl_if_needed(core_${name} ${name})
     add_dependencies(core_${name} cr_cli)
     add_test(NAME core_${name} COMMAND core_${name} WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
   endforeach()
@@ -108,6 +131,7 @@ elseif(CATKIN_ENABLE_TESTING)
                      WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
     target_link_libraries(core_${name} continuum_avoidance_core)
     target_compile_definitions(core_${name} PRIVATE CR_CLI_PATH="$<TARGET_FILE:cr_cli>" CA_CMAKE_COMMAND="${CMAKE_COMMAND}")
+    ca_link_fcl_if_needed(core_${name} ${name})
     add_dependencies(core_${name} cr_cli)
   endforeach()
 endif()

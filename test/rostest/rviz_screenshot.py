@@ -5,6 +5,7 @@ OpenGL), grabs the screen with ImageMagick's `import -window root`, and checks t
 ROS_HOME/test_artifacts/rviz_screenshot.png.
 """
 import os
+import random
 import shutil
 import signal
 import subprocess
@@ -34,19 +35,37 @@ def classify(png):
     return blue, orange, background, img.size[0] * img.size[1]
 
 
+def start_xvfb():
+    """Starts Xvfb on a free display (other agents and tests may hold low numbers) and waits until it answers."""
+    for _ in range(10):
+        n = random.randint(100, 900)
+        if os.path.exists("/tmp/.X%d-lock" % n) or os.path.exists("/tmp/.X11-unix/X%d" % n):
+            continue
+        display = ":%d" % n
+        p = subprocess.Popen(["Xvfb", display, "-screen", "0", "1280x800x24", "+extension", "GLX", "-nolisten", "tcp"],
+                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        for _ in range(100):
+            if p.poll() is not None:
+                break
+            if subprocess.call(["xdpyinfo", "-display", display], stdout=subprocess.DEVNULL,
+                               stderr=subprocess.DEVNULL) == 0:
+                return p, display
+            time.sleep(0.1)
+        if p.poll() is None:
+            p.terminate()
+            p.wait()
+    return None, None
+
+
 class RvizScreenshot(unittest.TestCase):
     def test_rviz_draws_robot_and_obstacles(self):
-        for tool in ("Xvfb", "import"):
+        for tool in ("Xvfb", "import", "xdpyinfo"):
             self.assertIsNotNone(shutil.which(tool), "%s is not installed (xvfb, imagemagick)" % tool)
         art = os.path.join(os.environ.get("ROS_HOME", "/tmp"), "test_artifacts")
         os.makedirs(art, exist_ok=True)
         png = os.path.join(art, "rviz_screenshot.png")
-        r, w = os.pipe()
-        xvfb = subprocess.Popen(["Xvfb", "-displayfd", str(w), "-screen", "0", "1280x800x24", "+extension", "GLX",
-                                 "-nolisten", "tcp"], pass_fds=(w,), stderr=subprocess.DEVNULL)
-        os.close(w)
-        display = ":" + os.read(r, 64).decode().strip()
-        os.close(r)
+        xvfb, display = start_xvfb()
+        self.assertIsNotNone(xvfb, "could not start Xvfb on a free display")
         env = dict(os.environ, DISPLAY=display, LIBGL_ALWAYS_SOFTWARE="1")
         cfg = os.path.join(rospkg.RosPack().get_path(PKG), "rviz", "continuum.rviz")
         log = open(os.path.join(art, "rviz_screenshot_rviz.log"), "w")

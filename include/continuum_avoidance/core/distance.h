@@ -13,7 +13,10 @@
 
 #include <Eigen/Core>
 #include <memory>
+#include <string>
 #include <vector>
+
+#include "continuum_avoidance/core/body_cover.h"
 
 #include "continuum_avoidance/core/kinematics.h"
 #include "continuum_avoidance/core/obstacle.h"
@@ -22,11 +25,17 @@ namespace continuum_avoidance {
 
 /// \brief Options of the distance queries.
 struct DistanceOptions {
-  int pieces_per_segment = 8;      ///< convex pieces per segment (k); default chosen from bench_distance
-  double broad_phase_cutoff = 0.1; ///< [m] pairs whose bounding spheres are farther apart than this are culled
+  int pieces_per_segment = 12;     ///< convex pieces per segment (k, >= 2); default chosen from bench_distance
+  int polygon_sides = 24;          ///< sides m of each piece's end polygons (>= 3); default chosen from bench_distance
+                                   ///< (k = 12, m = 24: the cover exceeds the exact tube by <= 0.80 mm at theta = 2)
+  double broad_phase_cutoff = 0.1; ///< [m] pairs whose bounding spheres (or piece capsule) are farther apart than
+                                   ///< this are culled
   int max_iterations = 64;         ///< GJK iteration cap
   double tolerance = 1e-9;         ///< [m] GJK convergence tolerance on the distance
 };
+
+/// \brief Checks the options ("key: problem" per problem; empty if valid).
+std::vector<std::string> validateDistanceOptions(const DistanceOptions& options);
 
 /// \brief One (body piece, obstacle part) pair.
 struct PairDistance {
@@ -52,9 +61,11 @@ struct DistanceResult {
 };
 
 /// \brief The full-body distance query. Owns the body cover and every buffer; no allocation per query once the
-/// number of pairs has been seen once.
+/// number of pairs has been seen once. One evaluator must not be used from two threads at once (it caches the
+/// pieces' cross-section derivatives per configuration).
 class DistanceEvaluator {
  public:
+  /// \brief Throws ConfigError ("distance options") if the options are invalid.
   DistanceEvaluator(const RobotModel& model, const DistanceOptions& options = DistanceOptions());
 
   const DistanceOptions& options() const { return options_; }
@@ -65,11 +76,17 @@ class DistanceEvaluator {
   /// needed if gradients will be requested).
   void setConfiguration(const RobotModel& model, const KinematicsData& data);
 
+  /// \brief The body cover of the current configuration (pieces, polygons).
+  const BodyCover& cover() const;
+
   /// \brief Bounding sphere (world) of piece i for the current configuration.
   void pieceBoundingSphere(int piece, Eigen::Vector3d& center, double& radius) const;
 
   /// \brief Exact narrow-phase signed distance of one pair at time t [s] (no culling). With `gradient`, also fills
   /// out.gradient (d/dq in `chart`) and out.ddt. `data` must be the KinematicsData given to setConfiguration().
+  /// If `out` still holds the same pair's previous (separated) result, its normal warm-starts GJK: keep one
+  /// PairDistance per pair across evaluations for the fastest queries (the result depends on it only within the
+  /// GJK tolerance).
   void pairDistance(const RobotModel& model, KinematicsData& data, int piece, const std::vector<Obstacle>& obstacles,
                     int obstacle, int part, double t, bool gradient, Chart chart, PairDistance& out) const;
 
