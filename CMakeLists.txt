@@ -35,7 +35,7 @@ pkg_check_modules(YAMLCPP REQUIRED IMPORTED_TARGET yaml-cpp)
 # catkin (skipped with CA_CORE_ONLY)
 # ---------------------------------------------------------------------------------------------------------------
 set(CA_ROS_COMPONENTS roscpp std_msgs geometry_msgs sensor_msgs visualization_msgs diagnostic_msgs tf2 tf2_ros
-    tf2_geometry_msgs diagnostic_updater interactive_markers urdf rosbag message_generation)
+    tf2_geometry_msgs diagnostic_updater interactive_markers urdf rosbag std_srvs message_generation)
 file(GLOB CA_MSG_FILES RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}/msg ${CMAKE_CURRENT_SOURCE_DIR}/msg/*.msg)
 file(GLOB CA_SRV_FILES RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}/srv ${CMAKE_CURRENT_SOURCE_DIR}/srv/*.srv)
 if(NOT CA_CORE_ONLY)
@@ -53,7 +53,7 @@ if(NOT CA_CORE_ONLY)
     INCLUDE_DIRS include
     LIBRARIES continuum_avoidance_core
     CATKIN_DEPENDS roscpp std_msgs geometry_msgs sensor_msgs visualization_msgs diagnostic_msgs tf2 tf2_ros
-                   tf2_geometry_msgs diagnostic_updater interactive_markers urdf rosbag message_runtime
+                   tf2_geometry_msgs diagnostic_updater interactive_markers urdf rosbag std_srvs message_runtime
     DEPENDS EIGEN3)
 endif()
 

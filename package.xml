@@ -34,6 +34,7 @@
   <depend>urdf</depend>
   <depend>urdfdom</depend>
   <depend>rosbag</depend>
+  <depend>std_srvs</depend>
   <build_depend>message_generation</build_depend>
   <build_export_depend>message_runtime</build_export_depend>
   <exec_depend>message_runtime</exec_depend>

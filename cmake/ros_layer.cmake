@@ -11,7 +11,8 @@ target_link_libraries(continuum_avoidance_ros continuum_avoidance_core ${catkin_
 add_dependencies(continuum_avoidance_ros ${${PROJECT_NAME}_EXPORTED_TARGETS} ${catkin_EXPORTED_TARGETS})
 
 # --- nodes -----------------------------------------------------------------------------------------------------
-set(CA_NODES kinematics_node robot_sim_node trajectory_publisher obstacle_publisher distance_node tracker_node)
+set(CA_NODES kinematics_node robot_sim_node trajectory_publisher obstacle_publisher distance_node tracker_node
+             controller_node motor_driver_node robot_sim)
 foreach(node ${CA_NODES})
   add_executable(${node} ${CMAKE_CURRENT_SOURCE_DIR}/src/nodes/${node}_main.cpp)
   target_link_libraries(${node} continuum_avoidance_ros)

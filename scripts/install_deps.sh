@@ -15,8 +15,8 @@ PKGS=(
   # ROS 1 from Debian
   ros-core-dev catkin libroscpp-dev rosbash python3-rostest python3-rospy python3-roslaunch
   python3-rosbag python3-rostopic python3-rosnode python3-rosservice python3-rosparam ros-message-generation ros-message-runtime python3-genmsg python3-gencpp python3-genpy
-  libstd-msgs-dev libgeometry-msgs-dev libsensor-msgs-dev libvisualization-msgs-dev libdiagnostic-msgs-dev
-  python3-std-msgs python3-geometry-msgs python3-sensor-msgs python3-visualization-msgs python3-diagnostic-msgs
+  libstd-msgs-dev libgeometry-msgs-dev libsensor-msgs-dev libvisualization-msgs-dev libdiagnostic-msgs-dev libstd-srvs-dev
+  python3-std-msgs python3-std-srvs python3-geometry-msgs python3-sensor-msgs python3-visualization-msgs python3-diagnostic-msgs
   libtf2-dev libtf2-ros-dev libtf2-geometry-msgs-dev libtf2-msgs-dev python3-tf2-ros
   libdiagnostic-updater-dev libinteractive-markers-dev librosbag-dev
   rviz librviz-dev liburdfdom-dev liburdfdom-headers-dev

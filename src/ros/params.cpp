@@ -1,5 +1,9 @@
 #include "continuum_avoidance/ros/params.h"
 
+#include <yaml-cpp/yaml.h>
+
+#include <cstdio>
+
 #include <ros/ros.h>
 
 #include "continuum_avoidance/core/scenario.h"
@@ -232,6 +236,38 @@ std::string resolveScenarioPath(const std::string& name) {
 std::shared_ptr<const RobotModel> loadNodeRobot(const std::string& robot_file, const std::string& scenario_file) {
   if (!scenario_file.empty()) return loadScenarioFile(resolveScenarioPath(scenario_file)).robot;
   return std::make_shared<RobotModel>(RobotModel::fromYamlFile(robot_file));
+}
+
+YAML::Node xmlRpcToYaml(const XmlRpc::XmlRpcValue& in) {
+  XmlRpc::XmlRpcValue& v = const_cast<XmlRpc::XmlRpcValue&>(in);  // XmlRpcValue's accessors are not const
+  YAML::Node n;
+  char buf[64];
+  switch (v.getType()) {
+    case XmlRpc::XmlRpcValue::TypeStruct:
+      n = YAML::Node(YAML::NodeType::Map);
+      for (auto it = v.begin(); it != v.end(); ++it) n[it->first] = xmlRpcToYaml(it->second);
+      break;
+    case XmlRpc::XmlRpcValue::TypeArray:
+      n = YAML::Node(YAML::NodeType::Sequence);
+      for (int i = 0; i < v.size(); ++i) n.push_back(xmlRpcToYaml(v[i]));
+      break;
+    case XmlRpc::XmlRpcValue::TypeBoolean:
+      n = static_cast<bool>(v) ? "true" : "false";
+      break;
+    case XmlRpc::XmlRpcValue::TypeInt:
+      n = std::to_string(static_cast<int>(v));
+      break;
+    case XmlRpc::XmlRpcValue::TypeDouble:
+      std::snprintf(buf, sizeof buf, "%.17g", static_cast<double>(v));
+      n = std::string(buf);
+      break;
+    case XmlRpc::XmlRpcValue::TypeString:
+      n = static_cast<std::string>(v);
+      break;
+    default:
+      break;  // invalid / binary / date: a null node, reported by the loader as a bad value
+  }
+  return n;
 }
 
 }  // namespace continuum_avoidance

@@ -17,6 +17,9 @@
 namespace ros {
 class NodeHandle;
 }
+namespace YAML {
+class Node;
+}
 
 namespace continuum_avoidance {
 
@@ -70,6 +73,10 @@ class ParamReader {
   std::string ns_;
   ProblemList problems_;
 };
+
+/// \brief A parameter tree as a YAML node (structs -> maps, arrays -> sequences, scalars -> scalars), so that a
+/// core options loader (e.g. MotorDriverOptions::fromYaml) validates a node's parameters with its own messages.
+YAML::Node xmlRpcToYaml(const XmlRpc::XmlRpcValue& v);
 
 /// \brief Resolves a scenario name ("sim1_sphere") to config/scenarios/NAME.yaml of the package; a value containing
 /// '/' or ending in ".yaml" is returned unchanged (a path).
