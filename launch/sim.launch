@@ -2,7 +2,12 @@
 <!-- The whole stack on a shipped scenario, in simulation: trajectory and obstacle publishers, tracker, a kinematic
      robot simulator (setpoint -> measured configuration), kinematics (tf, body markers), distances (clearances,
      witness lines), optional rviz and optional rosbag record of every topic needed for replay.
-     roslaunch continuum_avoidance sim.launch scenario:=sim2a_multiple_obstacles rviz:=true record:=false -->
+     roslaunch continuum_avoidance sim.launch scenario:=sim2a_multiple_obstacles rviz:=true record:=false
+     hil:=true replaces the kinematic simulator by hardware in the loop: tracker -> setpoint -> controller_node ->
+     motor_command -> motor_driver_node -> serial link on a pty -> robot_sim (the simulated microcontroller:
+     motors, tendons, IMUs) -> state frames -> motor_driver_node -> imu_k, motor_states -> controller_node ->
+     measured_configuration (from the IMUs) -> tracker.
+     roslaunch continuum_avoidance sim.launch hil:=true scenario:=lab_box_circle -->
 <launch>
   <arg name="scenario" default="sim2a_multiple_obstacles" doc="scenario name: config/scenarios/NAME.yaml"/>
   <arg name="rviz" default="true" doc="start rviz with rviz/continuum.rviz"/>
@@ -22,6 +27,13 @@
   <arg name="laps" default="1" doc="laps before the trajectory is done"/>
   <arg name="interactive" default="$(arg rviz)" doc="interactive markers to drag obstacles"/>
   <arg name="rviz_config" default="$(find continuum_avoidance)/rviz/continuum.rviz"/>
+  <arg name="hil" default="false" doc="hardware in the loop: controller_node + motor_driver_node + robot_sim on a pty"/>
+  <arg name="pty_link" default="/tmp/continuum_$(anon robot_sim_pty)" doc="hil: symlink to robot_sim's pty"/>
+  <arg name="hil_comm_lost_periods" default="25"
+       doc="hil: driver/comm_lost_periods; the simulated device is an ordinary process on a shared machine, whose
+            scheduling gaps exceed the hardware's 3 periods (6 ms); the hardware keeps 3 (config/motor_driver.yaml)"/>
+  <arg name="hil_imu_timeout" default="0.05"
+       doc="hil: controller guards/imu_timeout [s]; same reason (the hardware value, 0.006 s, is config/controller.yaml's)"/>
   <arg name="scenario_file" value="$(find continuum_avoidance)/config/scenarios/$(arg scenario).yaml"/>
 
   <param name="robot_description" command="rosrun continuum_avoidance cr_cli urdf --robot $(arg robot_file)"/>
@@ -49,13 +61,37 @@
     <param name="rate" value="$(arg tracker_rate)" type="double"/>
   </node>
 
-  <node pkg="continuum_avoidance" type="robot_sim_node" name="robot_sim_node" output="screen">
+  <node unless="$(arg hil)" pkg="continuum_avoidance" type="robot_sim_node" name="robot_sim_node" output="screen">
     <rosparam command="load" file="$(find continuum_avoidance)/config/robot_sim_node.yaml"/>
     <param name="scenario_file" value="$(arg scenario_file)"/>
     <param name="world_frame" value="$(arg world_frame)"/>
     <param name="rate" value="$(arg sim_rate)" type="double"/>
     <param name="lag_time_constant" value="$(arg lag)" type="double"/>
   </node>
+
+  <group if="$(arg hil)">
+    <node pkg="continuum_avoidance" type="robot_sim" name="robot_sim" output="screen" required="true">
+      <rosparam command="load" file="$(find continuum_avoidance)/config/robot_sim.yaml"/>
+      <param name="scenario_file" value="$(arg scenario_file)"/>
+      <param name="world_frame" value="$(arg world_frame)"/>
+      <param name="link_path" value="$(arg pty_link)"/>
+    </node>
+    <node pkg="continuum_avoidance" type="motor_driver_node" name="motor_driver_node" output="screen" required="true">
+      <rosparam command="load" file="$(find continuum_avoidance)/config/motor_driver_node.yaml"/>
+      <rosparam command="load" file="$(find continuum_avoidance)/config/motor_driver.yaml" ns="driver"/>
+      <param name="driver/serial/port" value="$(arg pty_link)"/>
+      <param name="driver/comm_lost_periods" value="$(arg hil_comm_lost_periods)" type="int"/>
+      <param name="auto_enable" value="true"/>
+    </node>
+    <node pkg="continuum_avoidance" type="controller_node" name="controller_node" output="screen" required="true">
+      <rosparam command="load" file="$(find continuum_avoidance)/config/controller_node.yaml"/>
+      <rosparam command="load" file="$(find continuum_avoidance)/config/controller.yaml" ns="controller"/>
+      <param name="controller/guards/imu_timeout" value="$(arg hil_imu_timeout)" type="double"/>
+      <param name="scenario_file" value="$(arg scenario_file)"/>
+      <param name="world_frame" value="$(arg world_frame)"/>
+      <param name="setpoint_period" value="$(eval 1.0 / float(arg('tracker_rate')))" type="double"/>
+    </node>
+  </group>
 
   <include file="$(find continuum_avoidance)/launch/visualisation.launch">
     <arg name="scenario_file" value="$(arg scenario_file)"/>
