@@ -1,5 +1,7 @@
 #!/usr/bin/env bash
-# The test command: install, build, run every gtest and rostest, print a summary, exit non-zero on any failure.
+# The test command: install, build, run every gtest and rostest, then the bounded libFuzzer run on the frame parser
+# (scripts/run_fuzz.sh, CA_FUZZ_SECONDS, default 20 s) and the ASan + UBSan build of the core gtests
+# (scripts/run_sanitized_tests.sh); print a summary (last line) and exit non-zero on any failure.
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/env.sh"
 bash "$REPO_DIR/scripts/build.sh"
@@ -9,7 +11,29 @@ echo "[test] building and running the tests (gtest + rostest); log: $WS_DIR/test
 set +e
 catkin_make -j"${CA_JOBS:-$(nproc)}" run_tests > "$WS_DIR/test.log" 2>&1
 rc=$?
+echo "[test] libFuzzer on the frame parser for ${CA_FUZZ_SECONDS:-20} s; log: $WS_DIR/fuzz.log"
+bash "$REPO_DIR/scripts/run_fuzz.sh" "${CA_FUZZ_SECONDS:-20}" > "$WS_DIR/fuzz.log" 2>&1
+fuzz_rc=$?
+echo "[test] ASan + UBSan build of the core gtests; log: $WS_DIR/asan.log"
+bash "$REPO_DIR/scripts/run_sanitized_tests.sh" > "$WS_DIR/asan.log" 2>&1
+asan_rc=$?
 set -e
+extra_rc=0
+if [ $fuzz_rc -eq 0 ]; then
+  echo "[test] fuzz: $(grep -E '^\[fuzz\] ok|stat::number_of_executed_units' "$WS_DIR/fuzz.log" | tr '\n' ' ')"
+else
+  echo "[test] fuzz: FAILED (exit $fuzz_rc); last lines of $WS_DIR/fuzz.log:" >&2
+  tail -20 "$WS_DIR/fuzz.log" >&2
+  extra_rc=1
+fi
+if [ $asan_rc -eq 0 ]; then
+  echo "[test] asan+ubsan: $(grep -E 'tests passed' "$WS_DIR/asan.log" | tail -1)"
+else
+  echo "[test] asan+ubsan: FAILED (exit $asan_rc); last lines of $WS_DIR/asan.log:" >&2
+  grep -E "Failed|FAILED|ERROR|runtime error|AddressSanitizer" "$WS_DIR/asan.log" | head -20 >&2 || true
+  tail -10 "$WS_DIR/asan.log" >&2
+  extra_rc=1
+fi
 ca_source_workspace
 summary_rc=0
 /usr/bin/python3 "$REPO_DIR/scripts/test_summary.py" "$WS_DIR/build/test_results" || summary_rc=$?
@@ -18,4 +42,5 @@ if [ $rc -ne 0 ]; then
   grep -E "error|Error|FAILED|failed" "$WS_DIR/test.log" | tail -30 >&2 || true
   exit 1
 fi
+[ $extra_rc -eq 0 ] || exit 1
 exit $summary_rc

@@ -1,0 +1,20 @@
+# Bad robot_sim parameters: no link_path, a negative motor time constant. The node must refuse to start, naming both.
+robot_file: ROBOT_FILE
+world_frame: world
+initial_configuration: [0.3, 0.0, 0.3, 0.0, 0.3, 0.0]
+step_period: 0.0005          # s, longest sleep of the pty thread between simulator steps (it also wakes on host bytes) (default 0.0005)
+publish_rate: 100.0          # Hz, rate of ~true_configuration and ~state (default 100)
+motor_time_constant: -0.01    # s, first-order time constant of every motor's speed response (default 0.01)
+max_motor_speed: 60.0        # rad/s, device-side motor speed limit (default 60)
+counts_per_rev: 4096         # encoder counts per spool revolution (default 4096)
+spool_radius: 0.01           # m, tendon spool radius (default 0.01)
+state_period: 0.002          # s, period of the unsolicited state frames (default 0.002 = 500 Hz)
+reply_to_commands: true      # also send a state frame in reply to every velocity command (default true)
+watchdog_timeout: 0.1        # s, the device disables its motors when no host frame arrives for this long (default 0.1)
+physics_step: 0.0005         # s, integration sub-step; <= state_period (default 0.0005)
+imu_orientation_noise: 0.0002  # rad, standard deviation of the IMU orientation noise per axis (default 0.0002)
+imu_rate_noise: 0.002        # rad/s, standard deviation of the gyro noise per axis (default 0.002)
+imu_rate_bias: [0.0, 0.0, 0.0]         # rad/s, gyro bias in the IMU frame (default zero)
+imu_orientation_bias: [0.0, 0.0, 0.0]  # rad, orientation bias as a rotation vector (default zero)
+slack_tolerance: 0.0002      # m, a tendon longer than its path by more than this reports slack (default 0.0002)
+seed: 1                      # random seed of the noise (default 1)
