@@ -34,6 +34,8 @@
             scheduling gaps exceed the hardware's 3 periods (6 ms); the hardware keeps 3 (config/motor_driver.yaml)"/>
   <arg name="hil_imu_timeout" default="0.05"
        doc="hil: controller guards/imu_timeout [s]; same reason (the hardware value, 0.006 s, is config/controller.yaml's)"/>
+  <arg name="hil_max_dt" default="0.1"
+       doc="hil: controller guards/max_dt [s] (hardware 0.05 s); a longer scheduling gap would trip the device's 0.1 s watchdog anyway"/>
   <arg name="scenario_file" value="$(find continuum_avoidance)/config/scenarios/$(arg scenario).yaml"/>
 
   <param name="robot_description" command="rosrun continuum_avoidance cr_cli urdf --robot $(arg robot_file)"/>
@@ -87,6 +89,7 @@
       <rosparam command="load" file="$(find continuum_avoidance)/config/controller_node.yaml"/>
       <rosparam command="load" file="$(find continuum_avoidance)/config/controller.yaml" ns="controller"/>
       <param name="controller/guards/imu_timeout" value="$(arg hil_imu_timeout)" type="double"/>
+      <param name="controller/guards/max_dt" value="$(arg hil_max_dt)" type="double"/>
       <param name="scenario_file" value="$(arg scenario_file)"/>
       <param name="world_frame" value="$(arg world_frame)"/>
       <param name="setpoint_period" value="$(eval 1.0 / float(arg('tracker_rate')))" type="double"/>

@@ -20,8 +20,9 @@ ControllerNodeOptions ControllerNodeOptions::load(ParamReader& r, const XmlRpc::
   r.number("setpoint_period", o.setpoint_period, 0.0, 1.0, true);
   r.number("measured_configuration_rate", o.measured_configuration_rate, 0.0, 10000.0, true);
   r.number("driver_state_timeout", o.driver_state_timeout, 0.0, 10.0, true);
+  r.number("state_rate", o.state_rate, 0.0, 10000.0, true);
   r.checkKnownKeys({"robot_file", "scenario_file", "world_frame", "setpoint_period", "measured_configuration_rate",
-                    "driver_state_timeout", "controller"});
+                    "driver_state_timeout", "state_rate", "controller"});
   XmlRpc::XmlRpcValue& p = const_cast<XmlRpc::XmlRpcValue&>(params);
   if (params.getType() != XmlRpc::XmlRpcValue::TypeStruct || !p.hasMember("controller")) {
     r.add("controller", "missing (load config/controller.yaml into the node's ~controller namespace)");
@@ -180,12 +181,14 @@ void ControllerNode::publishState(const ros::Time& stamp, uint8_t status) {
   for (int k = 0; k < n_; ++k) s.attitude_error[k] = status == ControllerState::OK ? res_->attitude_error.col(k).norm() : 0.0;
   s.steps = ctl_->counters().steps, s.ok_steps = ctl_->counters().ok_steps, s.latches = ctl_->counters().latches;
   s.setpoints_rejected = setpoints_rejected_;
-  last_status_ = ctl_->latched() ? static_cast<uint8_t>(ControllerState::LATCHED) : status;
-  // Every step while enabled (the driver acts on a latch at once); throttled to 10 Hz while idle.
-  if (status == ControllerState::IDLE && !last_idle_pub_.isZero() && stamp >= last_idle_pub_ &&
-      (stamp - last_idle_pub_).toSec() < 0.1)
+  // At once on a change of status or latch (the driver acts on a latch at once), else at state_rate.
+  const uint8_t key = ctl_->latched() ? static_cast<uint8_t>(ControllerState::LATCHED) : status;
+  const bool changed = key != last_status_;
+  last_status_ = key;
+  if (!changed && !last_state_pub_.isZero() && stamp >= last_state_pub_ &&
+      (stamp - last_state_pub_).toSec() < 1.0 / opt_.state_rate)
     return;
-  if (status == ControllerState::IDLE) last_idle_pub_ = stamp;
+  last_state_pub_ = stamp;
   state_pub_.publish(s);
   updater_->update();
 }

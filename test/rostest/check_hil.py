@@ -42,6 +42,7 @@ class Recorder:
         rospy.Subscriber("controller_state", ControllerState, self.on_controller, queue_size=5000)
         rospy.Subscriber("trajectory_publisher/done", Bool, self.on_done, queue_size=1)
         self.latched = []
+        self.last_controller = None
 
     def add(self, lst):
         def cb(m):
@@ -51,8 +52,9 @@ class Recorder:
         return cb
 
     def on_controller(self, m):
-        if m.latched:
-            with self.lock:
+        with self.lock:
+            self.last_controller = m
+            if m.latched:
                 self.latched.append(m)
 
     def on_done(self, m):
@@ -133,6 +135,8 @@ class HilTest(unittest.TestCase):
 
     def test_3_no_fault(self):
         self.assertEqual(self.latched[:1], [], "the controller latched")
+        self.assertIsNotNone(self.rec.last_controller, "no controller_state")
+        self.assertEqual(self.rec.last_controller.latches, 0, "the controller latched")
         enabled = [d for d in self.driver if d.state == MotorDriverState.ENABLED]
         self.assertTrue(enabled, "the driver was never ENABLED")
         after = self.driver[self.driver.index(enabled[0]):]

@@ -8,7 +8,7 @@
 /// positions [rad], speeds [rad/s]) and `driver_state` (MotorDriverState). Publishes `motor_command`
 /// (sensor_msgs/JointState, velocity [rad/s] per motor, stamped with the step's time), `measured_configuration`
 /// (Configuration from the IMUs, core configurationFromImus(), at `measured_configuration_rate`), `controller_state`
-/// (ControllerState) and `/diagnostics`.
+/// (ControllerState, at once on every change of status or latch, else at `state_rate`) and `/diagnostics`.
 ///
 /// Timing: one control step per `motor_states` message (the device's 500 Hz state frames), at the message's stamp,
 /// so that the step's dt is the device's period whatever the ROS scheduling. Each setpoint starts a ramp to it over
@@ -46,6 +46,7 @@ struct ControllerNodeOptions {
   double setpoint_period = 0.01;           ///< [s] ramp duration of each setpoint (the tracker's period)
   double measured_configuration_rate = 100.0;  ///< [Hz] publication rate of measured_configuration
   double driver_state_timeout = 0.5;       ///< [s] a driver_state older than this: not ENABLED (no steps)
+  double state_rate = 50.0;                ///< [Hz] controller_state rate (and at once on every change)
   AttitudeControllerOptions controller;    ///< ~controller/...: gains and guards (config/controller.yaml)
 
   static ControllerNodeOptions load(ParamReader& reader, const XmlRpc::XmlRpcValue& params);
@@ -76,7 +77,7 @@ class ControllerNode {
   Eigen::VectorXd pos_, vel_, sp_, ff_, q_meas_, nan_q_;
   bool driver_enabled_ = false;
   ros::Time driver_state_received_, enable_stamp_, reset_for_enable_;
-  ros::Time last_measured_pub_, last_idle_pub_;
+  ros::Time last_measured_pub_, last_state_pub_;
   uint64_t setpoints_rejected_ = 0, motor_states_rejected_ = 0;
   std::string last_setpoint_problem_;
   uint8_t last_status_ = ControllerState::IDLE;
