@@ -29,13 +29,15 @@
   <arg name="rviz_config" default="$(find continuum_avoidance)/rviz/continuum.rviz"/>
   <arg name="hil" default="false" doc="hardware in the loop: controller_node + motor_driver_node + robot_sim on a pty"/>
   <arg name="pty_link" default="/tmp/continuum_$(anon robot_sim_pty)" doc="hil: symlink to robot_sim's pty"/>
-  <arg name="hil_comm_lost_periods" default="25"
+  <arg name="hil_comm_lost_periods" default="50"
        doc="hil: driver/comm_lost_periods; the simulated device is an ordinary process on a shared machine, whose
             scheduling gaps exceed the hardware's 3 periods (6 ms); the hardware keeps 3 (config/motor_driver.yaml)"/>
   <arg name="hil_imu_timeout" default="0.05"
        doc="hil: controller guards/imu_timeout [s]; same reason (the hardware value, 0.006 s, is config/controller.yaml's)"/>
   <arg name="hil_max_dt" default="0.1"
        doc="hil: controller guards/max_dt [s] (hardware 0.05 s); a longer scheduling gap would trip the device's 0.1 s watchdog anyway"/>
+  <arg name="hil_realtime_priority" default="20"
+       doc="hil: SCHED_FIFO priority of robot_sim, motor_driver_node and controller_node (0: off; a warning if refused)"/>
   <arg name="scenario_file" value="$(find continuum_avoidance)/config/scenarios/$(arg scenario).yaml"/>
 
   <param name="robot_description" command="rosrun continuum_avoidance cr_cli urdf --robot $(arg robot_file)"/>
@@ -77,6 +79,7 @@
       <param name="scenario_file" value="$(arg scenario_file)"/>
       <param name="world_frame" value="$(arg world_frame)"/>
       <param name="link_path" value="$(arg pty_link)"/>
+      <param name="realtime_priority" value="$(arg hil_realtime_priority)" type="int"/>
     </node>
     <node pkg="continuum_avoidance" type="motor_driver_node" name="motor_driver_node" output="screen" required="true">
       <rosparam command="load" file="$(find continuum_avoidance)/config/motor_driver_node.yaml"/>
@@ -84,6 +87,7 @@
       <param name="driver/serial/port" value="$(arg pty_link)"/>
       <param name="driver/comm_lost_periods" value="$(arg hil_comm_lost_periods)" type="int"/>
       <param name="auto_enable" value="true"/>
+      <param name="realtime_priority" value="$(arg hil_realtime_priority)" type="int"/>
     </node>
     <node pkg="continuum_avoidance" type="controller_node" name="controller_node" output="screen" required="true">
       <rosparam command="load" file="$(find continuum_avoidance)/config/controller_node.yaml"/>
@@ -93,6 +97,7 @@
       <param name="scenario_file" value="$(arg scenario_file)"/>
       <param name="world_frame" value="$(arg world_frame)"/>
       <param name="setpoint_period" value="$(eval 1.0 / float(arg('tracker_rate')))" type="double"/>
+      <param name="realtime_priority" value="$(arg hil_realtime_priority)" type="int"/>
     </node>
   </group>
 

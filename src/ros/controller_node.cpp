@@ -6,6 +6,7 @@
 
 #include "continuum_avoidance/core/errors.h"
 #include "continuum_avoidance/ros/conversions.h"
+#include "continuum_avoidance/ros/realtime.h"
 
 namespace continuum_avoidance {
 
@@ -21,8 +22,9 @@ ControllerNodeOptions ControllerNodeOptions::load(ParamReader& r, const XmlRpc::
   r.number("measured_configuration_rate", o.measured_configuration_rate, 0.0, 10000.0, true);
   r.number("driver_state_timeout", o.driver_state_timeout, 0.0, 10.0, true);
   r.number("state_rate", o.state_rate, 0.0, 10000.0, true);
+  r.integer("realtime_priority", o.realtime_priority, 0, 99);
   r.checkKnownKeys({"robot_file", "scenario_file", "world_frame", "setpoint_period", "measured_configuration_rate",
-                    "driver_state_timeout", "state_rate", "controller"});
+                    "driver_state_timeout", "state_rate", "realtime_priority", "controller"});
   XmlRpc::XmlRpcValue& p = const_cast<XmlRpc::XmlRpcValue&>(params);
   if (params.getType() != XmlRpc::XmlRpcValue::TypeStruct || !p.hasMember("controller")) {
     r.add("controller", "missing (load config/controller.yaml into the node's ~controller namespace)");
@@ -83,6 +85,9 @@ bool ControllerNode::init() {
   updater_ = std::make_unique<diagnostic_updater::Updater>(nh_, pnh_);
   updater_->setHardwareID("continuum_avoidance_controller");
   updater_->add("attitude controller", this, &ControllerNode::diagnose);
+  std::string why;
+  if (!setRealtimePriority(opt_.realtime_priority, why))
+    ROS_WARN("controller_node: realtime_priority %d not applied: %s", opt_.realtime_priority, why.c_str());
   ROS_INFO("controller_node: %d segments, %d motors, setpoint ramp %.3f s", n_, m_, opt_.setpoint_period);
   return true;
 }

@@ -7,6 +7,7 @@
 
 #include "continuum_avoidance/core/scenario.h"
 #include "continuum_avoidance/ros/conversions.h"
+#include "continuum_avoidance/ros/realtime.h"
 
 namespace continuum_avoidance {
 
@@ -40,12 +41,14 @@ DeviceSimNodeOptions DeviceSimNodeOptions::load(ParamReader& r) {
   if (r.numberList("imu_orientation_bias", bias, 3))
     d.imu_orientation_bias = Eigen::Vector3d(bias[0], bias[1], bias[2]);
   r.number("slack_tolerance", d.slack_tolerance, 0.0, 1.0);
+  r.integer("realtime_priority", o.realtime_priority, 0, 99);
   int seed = 1;
   if (r.integer("seed", seed, 0, 2147483647)) d.seed = static_cast<uint32_t>(seed);
   r.checkKnownKeys({"robot_file", "scenario_file", "initial_configuration", "world_frame", "link_path", "step_period",
                     "publish_rate", "motor_time_constant", "max_motor_speed", "counts_per_rev", "spool_radius",
                     "state_period", "reply_to_commands", "watchdog_timeout", "physics_step", "imu_orientation_noise",
-                    "imu_rate_noise", "imu_rate_bias", "imu_orientation_bias", "slack_tolerance", "seed", "pty_path"});
+                    "imu_rate_noise", "imu_rate_bias", "imu_orientation_bias", "slack_tolerance", "seed", "pty_path",
+                    "realtime_priority"});
   if (r.ok() && d.physics_step > d.state_period) r.add("physics_step", "must be <= state_period");
   return o;
 }
@@ -107,6 +110,8 @@ bool DeviceSimNode::init() {
   state_msg_.link_path = pty_->linkPath();
   thread_ = std::thread(&DeviceSimNode::run, this);
   timer_ = nh_.createWallTimer(ros::WallDuration(1.0 / opt_.publish_rate), &DeviceSimNode::onPublish, this);
+  if (!setRealtimePriority(opt_.realtime_priority, why))
+    ROS_WARN("robot_sim: realtime_priority %d not applied: %s", opt_.realtime_priority, why.c_str());
   ROS_INFO("robot_sim: %d motors, %d IMUs on %s (link %s), motor tau %.3f s, IMU noise %.1e rad", model_->numTendons(),
            model_->numSegments(), pty_->slavePath().c_str(), pty_->linkPath().c_str(),
            opt_.device.motor_time_constant, opt_.device.imu_orientation_noise);

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "continuum_avoidance/core/errors.h"
+#include "continuum_avoidance/ros/realtime.h"
 
 namespace continuum_avoidance {
 
@@ -19,7 +20,8 @@ MotorDriverNodeOptions MotorDriverNodeOptions::load(ParamReader& r, const XmlRpc
   r.number("state_rate", o.state_rate, 0.1, 1000.0);
   r.string("imu_frame_prefix", o.imu_frame_prefix);
   r.boolean("auto_enable", o.auto_enable);
-  r.checkKnownKeys({"poll_rate", "state_rate", "imu_frame_prefix", "auto_enable", "driver"});
+  r.integer("realtime_priority", o.realtime_priority, 0, 99);
+  r.checkKnownKeys({"poll_rate", "state_rate", "imu_frame_prefix", "auto_enable", "realtime_priority", "driver"});
   XmlRpc::XmlRpcValue& p = const_cast<XmlRpc::XmlRpcValue&>(params);
   if (params.getType() != XmlRpc::XmlRpcValue::TypeStruct || !p.hasMember("driver")) {
     r.add("driver", "missing (load config/motor_driver.yaml into the node's ~driver namespace)");
@@ -106,6 +108,9 @@ bool MotorDriverNode::init() {
   updater_->setHardwareID(opt_.driver.transport == "can" ? opt_.driver.can.interface : opt_.driver.serial.port);
   updater_->add("motor driver", this, &MotorDriverNode::diagnose);
   auto_enable_pending_ = opt_.auto_enable && !refused_sim_time_;
+  std::string why;
+  if (!setRealtimePriority(opt_.realtime_priority, why))
+    ROS_WARN("motor_driver_node: realtime_priority %d not applied: %s", opt_.realtime_priority, why.c_str());
   drv_->start(now());
   poll_timer_ = nh_.createWallTimer(ros::WallDuration(1.0 / opt_.poll_rate), &MotorDriverNode::onPoll, this);
   ROS_INFO("motor_driver_node: %s %s, %d motors, %d IMUs, poll %.0f Hz%s", opt_.driver.transport.c_str(),
@@ -129,9 +134,19 @@ void MotorDriverNode::onPoll(const ros::WallTimerEvent&) {
       ROS_INFO("motor_driver_node: auto_enable: ENABLED at the first connection");
     }
   }
-  if (drv_->reason() != last_reason_) {
+  if (drv_->reason() != last_reason_ || drv_->state() != last_state_) {
+    if (drv_->reason() != last_reason_) reason_override_.clear();
     last_reason_ = drv_->reason();
-    reason_override_.clear();
+    const bool bad = drv_->state() == DriverState::CommLost || drv_->state() == DriverState::Fault ||
+                     drv_->state() == DriverState::EStop;
+    if (drv_->state() != last_state_) {
+      if (bad)
+        ROS_WARN("motor_driver_node: %s (%s; last state frame %.1f ms ago) %s", driverStateName(drv_->state()),
+                 driverReasonName(drv_->reason()), 1e3 * (t - drv_->lastStateTime()), drv_->lastError().c_str());
+      else
+        ROS_INFO("motor_driver_node: %s (%s)", driverStateName(drv_->state()), driverReasonName(drv_->reason()));
+    }
+    last_state_ = drv_->state();
   }
   publishState(false);
   updater_->update();

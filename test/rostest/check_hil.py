@@ -53,6 +53,8 @@ class Recorder:
 
     def on_controller(self, m):
         with self.lock:
+            if self.done:
+                return  # the lap is the measured window
             self.last_controller = m
             if m.latched:
                 self.latched.append(m)

@@ -47,6 +47,7 @@ struct ControllerNodeOptions {
   double measured_configuration_rate = 100.0;  ///< [Hz] publication rate of measured_configuration
   double driver_state_timeout = 0.5;       ///< [s] a driver_state older than this: not ENABLED (no steps)
   double state_rate = 50.0;                ///< [Hz] controller_state rate (and at once on every change)
+  int realtime_priority = 0;               ///< SCHED_FIFO priority of the node's threads (0: normal scheduling)
   AttitudeControllerOptions controller;    ///< ~controller/...: gains and guards (config/controller.yaml)
 
   static ControllerNodeOptions load(ParamReader& reader, const XmlRpc::XmlRpcValue& params);

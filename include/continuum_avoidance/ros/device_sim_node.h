@@ -38,6 +38,7 @@ struct DeviceSimNodeOptions {
   std::string link_path;       ///< symlink to the pty's slave that the driver opens; required
   double step_period = 0.0005; ///< [s] longest sleep of the pty thread between steps
   double publish_rate = 100.0; ///< [Hz] true_configuration and state
+  int realtime_priority = 0;   ///< SCHED_FIFO priority of the node's threads (0: normal scheduling)
   DeviceSimOptions device;     ///< motor_time_constant, noise, state_period, watchdog, ...
 
   static DeviceSimNodeOptions load(ParamReader& reader);

@@ -44,6 +44,7 @@ struct MotorDriverNodeOptions {
   double state_rate = 20.0;           ///< [Hz] DriverState republication rate (also on every change)
   std::string imu_frame_prefix = "imu_";  ///< frame_id of imu_k is prefix + k
   bool auto_enable = false;           ///< enable once at the first connection (simulation only)
+  int realtime_priority = 0;          ///< SCHED_FIFO priority of the node's threads (0: normal scheduling)
 
   /// \brief Reads and validates every key (node keys from `reader`, ~driver through MotorDriverOptions::fromYaml).
   static MotorDriverNodeOptions load(ParamReader& reader, const XmlRpc::XmlRpcValue& params);
@@ -84,6 +85,7 @@ class MotorDriverNode {
   uint8_t last_published_state_ = 255;
   std::string reason_override_;  ///< a node-level reason ("controller_latched") until the next driver event
   DriverReason last_reason_ = DriverReason::None;
+  DriverState last_state_ = DriverState::Idle;
   ros::Time enable_stamp_;
   ros::WallTime last_state_pub_;
   bool auto_enable_pending_ = false;

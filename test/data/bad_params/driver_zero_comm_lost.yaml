@@ -4,6 +4,7 @@ state_rate: 20.0          # Hz, driver_state is republished at this rate, and at
 imu_frame_prefix: imu_    # frame_id of the imu_k messages is this prefix + k (default imu_)
 auto_enable: false        # true: enable once, at the first connection after start-up (simulation only; never after a fault). Default false: enable with the ~enable service
 poll_rat: 500
+realtime_priority: 0
 driver:
   transport: serial             # serial | can (default serial)
   serial:

@@ -18,3 +18,4 @@ imu_rate_bias: [0.0, 0.0, 0.0]         # rad/s, gyro bias in the IMU frame (defa
 imu_orientation_bias: [0.0, 0.0, 0.0]  # rad, orientation bias as a rotation vector (default zero)
 slack_tolerance: 0.0002      # m, a tendon longer than its path by more than this reports slack (default 0.0002)
 seed: 1                      # random seed of the noise (default 1)
+realtime_priority: 0
