@@ -2,7 +2,9 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <atomic>
 #include <cmath>
+#include <csignal>
 
 #include "continuum_avoidance/core/errors.h"
 #include "continuum_avoidance/ros/realtime.h"
@@ -10,6 +12,10 @@
 namespace continuum_avoidance {
 
 namespace {
+/// Set by SIGINT / SIGTERM; the poll loop sends the stop at once (ROS's own handler would first wind down the spinner,
+/// which can take longer than the device's 100 ms watchdog).
+std::atomic<bool> g_stop_requested{false};
+void onStopSignal(int) { g_stop_requested = true; }
 /// The MotorDriverState.msg constants follow the core enum's order (static_assert in init()).
 uint8_t stateCode(DriverState s) { return static_cast<uint8_t>(s); }
 }  // namespace
@@ -42,8 +48,9 @@ MotorDriverNode::MotorDriverNode(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(
 MotorDriverNode::~MotorDriverNode() {
   if (!drv_) return;
   poll_timer_.stop();
+  if (drv_->state() == DriverState::Shutdown) return;
   drv_->shutdown(now());
-  ROS_INFO("motor_driver_node: shutdown: stop and disable sent, port closed (%s)", driverStateName(drv_->state()));
+  ROS_INFO("motor_driver_node: shutdown: stop and disable sent, port closed");
 }
 
 double MotorDriverNode::now() const { return std::chrono::duration<double>(Clock::now() - t0_).count(); }
@@ -111,6 +118,8 @@ bool MotorDriverNode::init() {
   std::string why;
   if (!setRealtimePriority(opt_.realtime_priority, why))
     ROS_WARN("motor_driver_node: realtime_priority %d not applied: %s", opt_.realtime_priority, why.c_str());
+  std::signal(SIGINT, onStopSignal);  // replaces ROS's handler: the poll loop stops the motors, then shuts ROS down
+  std::signal(SIGTERM, onStopSignal);
   drv_->start(now());
   poll_timer_ = nh_.createWallTimer(ros::WallDuration(1.0 / opt_.poll_rate), &MotorDriverNode::onPoll, this);
   ROS_INFO("motor_driver_node: %s %s, %d motors, %d IMUs, poll %.0f Hz%s", opt_.driver.transport.c_str(),
@@ -122,6 +131,14 @@ bool MotorDriverNode::init() {
 
 void MotorDriverNode::onPoll(const ros::WallTimerEvent&) {
   const double t = now();
+  if (g_stop_requested) {
+    poll_timer_.stop();
+    drv_->shutdown(t);
+    ROS_INFO("motor_driver_node: signal: stop and disable sent, port closed");
+    publishState(true);
+    ros::shutdown();
+    return;
+  }
   drv_->poll(t);
   if (drv_->counters().states != last_states_) {
     last_states_ = drv_->counters().states;

@@ -34,8 +34,9 @@ class Recorder:
         self.lock = threading.Lock()
         self.true, self.status, self.obstacles, self.driver, self.controller = [], [], [], [], []
         self.done = False
-        rospy.Subscriber("robot_sim/true_configuration", Configuration, self.add(self.true), queue_size=2000,
-                         tcp_nodelay=True)
+        # The true configuration is recorded past the end (queued samples of the lap's last steps still count).
+        rospy.Subscriber("robot_sim/true_configuration", Configuration, self.add(self.true, always=True),
+                         queue_size=2000, tcp_nodelay=True)
         rospy.Subscriber("tracking_status", TrackingStatus, self.add(self.status), queue_size=2000, tcp_nodelay=True)
         rospy.Subscriber("obstacles", ObstacleArray, self.add(self.obstacles), queue_size=100)
         rospy.Subscriber("driver_state", MotorDriverState, self.add(self.driver), queue_size=2000)
@@ -44,10 +45,10 @@ class Recorder:
         self.latched = []
         self.last_controller = None
 
-    def add(self, lst):
+    def add(self, lst, always=False):
         def cb(m):
             with self.lock:
-                if not self.done:
+                if always or not self.done:
                     lst.append(m)
         return cb
 
@@ -78,6 +79,7 @@ class HilTest(unittest.TestCase):
         deadline = rospy.Time.now() + rospy.Duration(timeout)
         while not rospy.is_shutdown() and not cls.rec.done and rospy.Time.now() < deadline:
             rospy.sleep(0.1)
+        rospy.sleep(1.0)  # the true samples of the last steps
         with cls.rec.lock:
             cls.true = list(cls.rec.true)
             cls.steps = [s for s in cls.rec.status if s.steps > 0]
