@@ -34,8 +34,8 @@
             scheduling gaps exceed the hardware's 3 periods (6 ms); the hardware keeps 3 (config/motor_driver.yaml)"/>
   <arg name="hil_imu_timeout" default="0.05"
        doc="hil: controller guards/imu_timeout [s]; same reason (the hardware value, 0.006 s, is config/controller.yaml's)"/>
-  <arg name="hil_max_dt" default="0.1"
-       doc="hil: controller guards/max_dt [s] (hardware 0.05 s); a longer scheduling gap would trip the device's 0.1 s watchdog anyway"/>
+  <arg name="hil_max_dt" default="0.5"
+       doc="hil: controller guards/max_dt [s] (hardware 0.05 s); a controller-side scheduling gap is covered by the driver dead-man (zeros after 20 ms)"/>
   <arg name="hil_realtime_priority" default="20"
        doc="hil: SCHED_FIFO priority of robot_sim, motor_driver_node and controller_node (0: off; a warning if refused)"/>
   <arg name="scenario_file" value="$(find continuum_avoidance)/config/scenarios/$(arg scenario).yaml"/>

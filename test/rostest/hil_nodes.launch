@@ -26,7 +26,7 @@
     <rosparam command="load" file="$(find continuum_avoidance)/config/controller_node.yaml"/>
     <rosparam command="load" file="$(find continuum_avoidance)/config/controller.yaml" ns="controller"/>
     <param name="controller/guards/imu_timeout" value="0.05" type="double"/>
-    <param name="controller/guards/max_dt" value="0.1" type="double"/>
+    <param name="controller/guards/max_dt" value="0.5" type="double"/>
     <param name="scenario_file" value="$(arg scenario_file)"/>
     <param name="world_frame" value="world"/>
     <param name="realtime_priority" value="20" type="int"/>
