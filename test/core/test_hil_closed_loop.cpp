@@ -135,7 +135,12 @@ TEST_F(ClosedLoop, LabBoxCircleStaysClearAndTracksWithinTwoMillimetres) {
   const double dt = sc.tracker.dt;
   const int per = static_cast<int>(std::lround(dt / T));
   ASSERT_NEAR(per * T, dt, 1e-12) << "the scenario's dt must be a multiple of the control period";
-  Tracker tracker(*model, sc.tracker);
+  // Virtual time: the tracker's wall-clock budget per step (max_time, 2 ms) would make the result depend on the
+  // machine's speed (under ASan it truncated the solves: 2.2 mm RMS). It is lifted here; the evaluation cap stays.
+  // The tracker's real-time behaviour is the tracker's own tests' and benchmark's business.
+  TrackerOptions topt = sc.tracker;
+  topt.max_time = 1.0;
+  Tracker tracker(*model, topt);
   const int lead = static_cast<int>(std::lround(kLeadIn / dt));
   const int steps = lead + static_cast<int>(sc.targets.size());
   Eigen::VectorXd q_meas = sc.initial_configuration;
