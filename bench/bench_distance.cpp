@@ -330,6 +330,7 @@ int main(int argc, char** argv) {
               "full_body_us", "set_conf_ns");
   for (const auto& km : kCovers) {
     const std::string a = "/" + std::to_string(km.first) + "/" + std::to_string(km.second);
+    if (get("Pair/0/0" + a) < 0.0) continue;  // filtered out (--benchmark_filter): skip the slow accuracy scan
     std::printf("%4d %4d %12.3f %14.1f %12.1f %14.2f %12.1f\n", km.first, km.second,
                 1e3 * measuredOverApproximation(km.first, km.second), get("Pair/0/0" + a), get("Pair/1/0" + a),
                 get("FullBody3Obstacles" + a + "/100/0") * 1e-3, get("SetConfiguration" + a));

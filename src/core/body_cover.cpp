@@ -86,29 +86,43 @@ inline double fastAtan2(double y, double x) {
 
 int PieceShape::support(const Eigen::Vector3d& d, Eigen::Vector3d& out) const {
   const BodyPiece& p = *piece;
-  const double step = m / (2.0 * M_PI);
   int best_id = 0;
   double best = -std::numeric_limits<double>::infinity();
   for (int a = 0; a < 2; ++a) {
     const CrossSection& cs = p.cs[a];
     const double x = d.dot(cs.e1), y = d.dot(cs.e2);
-    // The regular polygon's best vertex is the one nearest in angle to (x, y): O(1) instead of a scan.
-    double jf = std::floor(fastAtan2(y, x) * step + 0.5);  // in [-m/2, m/2]
-    if (!(jf >= -m && jf <= m)) jf = 0.0;                   // non-finite direction: any vertex, never out of range
-    int j = static_cast<int>(jf);
-    if (j < 0) j += m;
-    if (j >= m) j -= m;
-    const int jm = j == 0 ? m - 1 : j - 1, jp = j + 1 == m ? 0 : j + 1;
+    int j = hint[a];
+    if (j < 0 || j >= m) {
+      // First call: the regular polygon's best vertex is the one nearest in angle to (x, y).
+      double jf = std::floor(fastAtan2(y, x) * (m / (2.0 * M_PI)) + 0.5);  // in [-m/2, m/2]
+      if (!(jf >= -m && jf <= m)) jf = 0.0;  // non-finite direction: any vertex, never out of range
+      j = static_cast<int>(jf);
+      if (j < 0) j += m;
+      if (j >= m) j -= m;
+    }
+    // Hill-climb to the best vertex: x cos(psi_j) + y sin(psi_j) = |(x, y)| cos(psi_j - angle) is unimodal on the
+    // cycle, so the local maximum is the global one (at most m / 2 steps; NaN compares false and stops at once).
     double bv = cos_psi[j] * x + sin_psi[j] * y;
-    const double vm = cos_psi[jm] * x + sin_psi[jm] * y, vp = cos_psi[jp] * x + sin_psi[jp] * y;
-    if (vm > bv) bv = vm, j = jm;
-    if (vp > bv) bv = vp, j = jp;
-    const double h = d.dot(cs.c) + p.R * bv;
-    if (h > best) best = h, best_id = a * m + j;
+    int dir = 0;
+    {
+      const int jp = j + 1 == m ? 0 : j + 1, jm = j == 0 ? m - 1 : j - 1;
+      const double vp = cos_psi[jp] * x + sin_psi[jp] * y, vm = cos_psi[jm] * x + sin_psi[jm] * y;
+      if (vp > bv && vp >= vm) bv = vp, j = jp, dir = 1;
+      else if (vm > bv) bv = vm, j = jm, dir = -1;
+    }
+    for (int steps = 0; dir != 0 && steps < m; ++steps) {
+      const int jn = dir > 0 ? (j + 1 == m ? 0 : j + 1) : (j == 0 ? m - 1 : j - 1);
+      const double vn = cos_psi[jn] * x + sin_psi[jn] * y;
+      if (!(vn > bv)) break;
+      bv = vn, j = jn;
+    }
+    hint[a] = j;
+    const double v = d.dot(cs.c) + p.R * bv;
+    if (v > best) best = v, best_id = a * m + j;
   }
   const int a = best_id >= m ? 1 : 0, j = best_id - a * m;
   const CrossSection& cs = p.cs[a];
-  out = cs.c + p.R * (cos_psi[j] * cs.e1 + sin_psi[j] * cs.e2);
+  out = cs.c + (p.R * cos_psi[j]) * cs.e1 + (p.R * sin_psi[j]) * cs.e2;
   return best_id;
 }
 

@@ -41,37 +41,53 @@ struct CrossSectionDerivatives {
 struct DistanceEvaluator::Impl {
   Impl(const RobotModel& model, const DistanceOptions& o)
       : cover(model, o.pieces_per_segment, o.polygon_sides),
-        deriv(static_cast<size_t>(2 * cover.numPieces())),
-        deriv_stamp(static_cast<size_t>(2 * cover.numPieces()), 0u) {
+        k(o.pieces_per_segment),
+        deriv(static_cast<size_t>(model.numSegments() * (o.pieces_per_segment + 1))),
+        deriv_stamp(static_cast<size_t>(model.numSegments()), 0u) {
     gopt.max_iterations = o.max_iterations;
     gopt.tolerance = o.tolerance;
   }
   BodyCover cover;
+  int k;  // pieces per segment
   gjk::Options gopt;
   unsigned stamp = 1;
-  mutable std::vector<CrossSectionDerivatives> deriv;
-  mutable std::vector<unsigned> deriv_stamp;
+  mutable std::vector<CrossSectionDerivatives> deriv;  // per segment, for arc fractions i / k, i = 0 .. k
+  mutable std::vector<unsigned> deriv_stamp;           // per segment
   mutable std::vector<Frame> obstacle_pose;
   mutable std::vector<double> obstacle_radius;
   mutable std::vector<Eigen::Vector3d> obstacle_velocity;
 
+  /// Derivatives of the cross-section frame at arc fraction (index + end) / k of the piece's segment. Computed once
+  /// per configuration for all k + 1 fractions of a segment by the recurrence the cover is built with:
+  /// T_{i+1} = T_i S (S the constant sub-arc transform), so in the world D_{i+1} = D_i + W_i x (R_i s) + R_i ds and
+  /// W_{i+1} = W_i + R_i ws (ds, ws: S's derivatives; D_0 = W_0 = 0, the segment's base does not depend on its own
+  /// (u, v)). One trigonometric evaluation per segment instead of one per piece end.
   const CrossSectionDerivatives& derivatives(const RobotModel& model, const KinematicsData& data, int piece,
                                              int end) const {
-    const size_t idx = static_cast<size_t>(2 * piece + end);
-    CrossSectionDerivatives& d = deriv[idx];
-    if (deriv_stamp[idx] == stamp) return d;
     const BodyPiece& p = cover.piece(piece);
-    const SegmentState& st = data.seg[p.segment];
-    Frame local;
-    Eigen::Vector3d dp[2], w[2];
-    segmentLocalFrame(model.segment(p.segment).length, end == 0 ? p.f0 : p.f1, st.u, st.v, local, dp, w);
-    const Eigen::Matrix3d& B = p.segment == 0 ? data.base.R : data.seg[p.segment - 1].end.R;
-    for (int c = 0; c < 2; ++c) {
-      d.D[c].noalias() = B * dp[c];
-      d.W[c].noalias() = B * w[c];
+    const int s = p.segment;
+    CrossSectionDerivatives* d = &deriv[static_cast<size_t>(s * (k + 1))];
+    if (deriv_stamp[s] != stamp) {
+      const SegmentState& st = data.seg[s];
+      Frame step;
+      Eigen::Vector3d ds[2], ws[2];
+      segmentLocalFrame(model.segment(s).length, 1.0 / k, st.u, st.v, step, ds, ws);
+      for (int c = 0; c < 2; ++c) d[0].D[c].setZero(), d[0].W[c].setZero();
+      for (int i = 0; i < k; ++i) {
+        const CrossSection& cs = cover.piece(s * k + i).cs[0];
+        Eigen::Matrix3d Ri;
+        Ri.col(0) = cs.e1;
+        Ri.col(1) = cs.e2;
+        Ri.col(2) = cs.e1.cross(cs.e2);
+        const Eigen::Vector3d rs = Ri * step.p;
+        for (int c = 0; c < 2; ++c) {
+          d[i + 1].D[c] = d[i].D[c] + d[i].W[c].cross(rs) + Ri * ds[c];
+          d[i + 1].W[c] = d[i].W[c] + Ri * ws[c];
+        }
+      }
+      deriv_stamp[s] = stamp;
     }
-    deriv_stamp[idx] = stamp;
-    return d;
+    return d[p.index + end];
   }
 
   /// d distance / d q of a pair: -n . (velocity of the body witness), the witness being the convex combination

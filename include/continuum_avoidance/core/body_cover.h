@@ -93,6 +93,11 @@ struct PieceShape {
   const double* cos_psi = nullptr;  ///< m unit-polygon vertex directions
   const double* sin_psi = nullptr;
   int m = 0;
+  /// \brief Last support vertex of each polygon (-1: none yet). A query's successive directions are close, so
+  /// support() hill-climbs from there (exact: the vertex value on a regular polygon is unimodal around it) instead
+  /// of locating the vertex by angle. Per-query state: take a fresh PieceShape (BodyCover::shape()) per query.
+  mutable int hint[2] = {-1, -1};
+  /// \brief A vertex maximising d . x (exact).
   int support(const Eigen::Vector3d& d, Eigen::Vector3d& out) const;
   Eigen::Vector3d center() const { return piece->sphere_c; }
   /// \brief World position of the vertex with support id `id`.

@@ -451,7 +451,7 @@ struct CylinderShape {
   double radius = 0.0, half_height = 0.0;
   int support(const Eigen::Vector3d& d, Eigen::Vector3d& out) const {
     const Eigen::Vector3d l = R.transpose() * d;
-    const double n = std::hypot(l.x(), l.y());
+    const double n = std::sqrt(l.x() * l.x() + l.y() * l.y());  // directions here are never below 1e-150
     Eigen::Vector3d c(0.0, 0.0, l.z() >= 0 ? half_height : -half_height);
     if (n > 1e-300) c.x() = radius * l.x() / n, c.y() = radius * l.y() / n;
     out.noalias() = R * c;
