@@ -46,10 +46,13 @@ struct DistanceEvaluator::Impl {
         deriv_stamp(static_cast<size_t>(model.numSegments()), 0u) {
     gopt.max_iterations = o.max_iterations;
     gopt.tolerance = o.tolerance;
+    bound_opt.max_iterations = 32;
+    bound_opt.tolerance = 1e-6;  // a bound only: GJK's value is a lower bound at any tolerance
   }
   BodyCover cover;
   int k;  // pieces per segment
   gjk::Options gopt;
+  gjk::Options bound_opt;  // for the capsule lower bound of the broad phase
   unsigned stamp = 1;
   mutable std::vector<CrossSectionDerivatives> deriv;  // per segment, for arc fractions i / k, i = 0 .. k
   mutable std::vector<unsigned> deriv_stamp;           // per segment
@@ -162,18 +165,14 @@ void DistanceEvaluator::pieceBoundingSphere(int piece, Eigen::Vector3d& center, 
 void DistanceEvaluator::pairDistance(const RobotModel& model, KinematicsData& data, int piece,
                                      const std::vector<Obstacle>& obstacles, int obstacle, int part, double t,
                                      bool gradient, Chart chart, PairDistance& out) const {
-  // Warm start: if `out` holds this same pair's previous narrow-phase result, start GJK from its normal.
-  const bool warm = out.piece == piece && out.obstacle == obstacle && out.part == part && !out.culled &&
-                    out.trusted && out.distance > 0.0;
-  const Eigen::Vector3d warm_dir = out.normal;
-  out.piece = piece;
-  out.obstacle = obstacle;
-  out.part = part;
-  out.culled = false;
-  if (gradient && out.gradient.size() != model.numJoints()) out.gradient.resize(model.numJoints());
   if (piece < 0 || piece >= numPieces() || obstacle < 0 || obstacle >= static_cast<int>(obstacles.size()) ||
       part < 0 || part >= static_cast<int>(obstacles[obstacle].parts.size()) || !std::isfinite(t)) {
     // Bad indices are a caller bug: report an untrusted contact rather than crash.
+    out.piece = piece;
+    out.obstacle = obstacle;
+    out.part = part;
+    out.culled = false;
+    if (gradient && out.gradient.size() != model.numJoints()) out.gradient.resize(model.numJoints());
     out.segment = -1;
     out.trusted = false;
     out.distance = 0.0;
@@ -188,8 +187,25 @@ void DistanceEvaluator::pairDistance(const RobotModel& model, KinematicsData& da
   const ConvexPart& cp = ob.parts[part];
   PartShape B;
   B.set(cp, ob.poseAt(t) * cp.pose);
+  narrow(model, data, piece, B, ob.velocityAt(t), obstacle, part, gradient, chart, nullptr, out);
+}
+
+void DistanceEvaluator::narrow(const RobotModel& model, KinematicsData& data, int piece, const PartShape& B,
+                               const Eigen::Vector3d& velocity, int obstacle, int part, bool gradient, Chart chart,
+                               const Eigen::Vector3d* hint, PairDistance& out) const {
+  // Warm start: if `out` holds this same pair's previous narrow-phase result, start GJK from its normal; else from
+  // the hint (the normal of the piece's capsule bound), else from the centres.
+  const bool warm = out.piece == piece && out.obstacle == obstacle && out.part == part && !out.culled &&
+                    out.trusted && out.distance > 0.0;
+  const Eigen::Vector3d warm_dir = warm ? out.normal : hint ? *hint : Eigen::Vector3d::Zero();
+  out.piece = piece;
+  out.obstacle = obstacle;
+  out.part = part;
+  out.culled = false;
+  if (gradient && out.gradient.size() != model.numJoints()) out.gradient.resize(model.numJoints());
   const PieceShape A = impl_->cover.shape(piece);
-  const gjk::SignedResult r = gjk::signedDistance(A, 0.0, B, B.radius, impl_->gopt, warm ? &warm_dir : nullptr);
+  const gjk::SignedResult r =
+      gjk::signedDistance(A, 0.0, B, B.radius, impl_->gopt, warm || hint ? &warm_dir : nullptr);
   out.segment = A.piece->segment;
   out.trusted = r.trusted;
   out.distance = r.distance;
@@ -198,7 +214,7 @@ void DistanceEvaluator::pairDistance(const RobotModel& model, KinematicsData& da
   out.normal = r.normal;
   if (gradient) {
     impl_->gradient(model, data, piece, r, chart, out.gradient);
-    out.ddt = r.normal.dot(ob.velocityAt(t));
+    out.ddt = r.normal.dot(velocity);
     if (!out.gradient.allFinite() || !std::isfinite(out.ddt)) {
       out.gradient.setZero();
       out.ddt = 0.0;
@@ -240,6 +256,7 @@ void DistanceEvaluator::allPairs(const RobotModel& model, KinematicsData& data, 
     radii[o] = obstacles[o].boundingRadius();
     vel[o] = gradients ? obstacles[o].velocityAt(t) : Eigen::Vector3d::Zero();
   }
+  PartShape shape;
   size_t idx = 0;
   for (int pi = 0; pi < np; ++pi) {
     const BodyPiece& piece = impl_->cover.piece(pi);
@@ -259,7 +276,37 @@ void DistanceEvaluator::allPairs(const RobotModel& model, KinematicsData& data, 
           gap = (pc - piece.sphere_c).norm() - piece.sphere_r - rp;
           if (gap <= cutoff) gap = std::max(gap, pointSegmentDistance(pc, piece.cs[0].c, piece.cs[1].c) - piece.R - rp);
         }
-        if (gap > cutoff) {
+        // Sharper bound for the pairs left: the piece's capsule (chord + R, which contains it) against the part
+        // itself, by GJK on the cores (a segment against the part's core: cheap supports). GJK's value is a lower
+        // bound of the core distance even before convergence, so this stays a lower bound of the pair's distance.
+        gjk::Result cap;
+        bool have_cap = false;
+        if (gap <= cutoff) {
+          shape.set(cp, W * cp.pose);
+          const gjk::SegmentShape chord{piece.cs[0].c, piece.cs[1].c};
+          cap = gjk::distance(chord, shape, shape.center() - piece.sphere_c, impl_->bound_opt);
+          if (cap.status != gjk::Status::Overlapping && cap.point_a.allFinite() && cap.point_b.allFinite()) {
+            have_cap = true;
+            gap = std::max(gap, cap.distance - piece.R - shape.radius);
+          }
+        }
+        if (gap > cutoff && have_cap) {
+          pd.piece = pi;
+          pd.segment = piece.segment;
+          pd.obstacle = oi;
+          pd.part = k;
+          pd.culled = true;
+          pd.trusted = true;
+          pd.distance = gap;
+          pd.normal = cap.normal;
+          pd.point_on_body = cap.point_a + piece.R * cap.normal;
+          pd.point_on_obstacle = cap.point_b - shape.radius * cap.normal;
+          if (gradients) {
+            if (pd.gradient.size() != model.numJoints()) pd.gradient.resize(model.numJoints());
+            pd.gradient.setZero();
+          }
+          pd.ddt = gradients ? cap.normal.dot(vel[oi]) : 0.0;
+        } else if (gap > cutoff) {
           pd.piece = pi;
           pd.segment = piece.segment;
           pd.obstacle = oi;
@@ -278,7 +325,7 @@ void DistanceEvaluator::allPairs(const RobotModel& model, KinematicsData& data, 
           }
           pd.ddt = gradients ? u.dot(vel[oi]) : 0.0;
         } else {
-          pairDistance(model, data, pi, obstacles, oi, k, t, gradients, chart, pd);
+          narrow(model, data, pi, shape, vel[oi], oi, k, gradients, chart, have_cap ? &cap.normal : nullptr, pd);
         }
         if (pd.distance < out.min_distance) {
           out.min_distance = pd.distance;

@@ -23,6 +23,8 @@
 
 namespace continuum_avoidance {
 
+struct PartShape;
+
 /// \brief Options of the distance queries.
 struct DistanceOptions {
   int pieces_per_segment = 12;     ///< convex pieces per segment (k, >= 2); default chosen from bench_distance
@@ -96,6 +98,10 @@ class DistanceEvaluator {
                 bool gradients, Chart chart, DistanceResult& out) const;
 
  private:
+  /// Narrow phase of one pair against the placed part B; `hint` (optional) is a first GJK direction.
+  void narrow(const RobotModel& model, KinematicsData& data, int piece, const PartShape& B,
+              const Eigen::Vector3d& velocity, int obstacle, int part, bool gradient, Chart chart,
+              const Eigen::Vector3d* hint, PairDistance& out) const;
   struct Impl;
   DistanceOptions options_;
   std::shared_ptr<Impl> impl_;

@@ -34,6 +34,7 @@ struct Options {
   int max_iterations = 64;   ///< iteration cap
   double tolerance = 1e-9;   ///< [m] stop when |v| - lower bound <= tolerance (or <= 1e-12 |v|)
   double touch = 1e-10;      ///< [m] |v| below this: the sets are treated as touching/overlapping (penetration path)
+  double epa_tolerance = 1e-6;  ///< [m] accuracy of the penetration depth (epa(): an upper bound within this)
 };
 
 /// \brief Outcome of gjk::distance().
@@ -60,6 +61,8 @@ struct Result {
   int size = 0;            ///< number of simplex vertices the witnesses are made of
   int id_a[4] = {0, 0, 0, 0};  ///< support ids (of A) of those vertices
   double lambda[4] = {0, 0, 0, 0};  ///< their barycentric weights (sum 1): point_a = sum lambda_i a_i
+  bool enclosing = false;  ///< Overlapping with a non-degenerate tetrahedron of B - A points containing the origin
+  Eigen::Vector3d tetra[4];  ///< that tetrahedron (w = b - a), if `enclosing` (the start of epa())
 };
 
 namespace detail {
@@ -233,7 +236,8 @@ Result distance(const ShapeA& A, const ShapeB& B, const Eigen::Vector3d& dir0, c
         if (!detail::closestTetrahedron(V, s4, next)) {
           overlap = true;
           cur.n = 4;
-          for (int i = 0; i < 4; ++i) cur.idx[i] = s4[i], cur.lambda[i] = 0.25;
+          for (int i = 0; i < 4; ++i) cur.idx[i] = s4[i], cur.lambda[i] = 0.25, res.tetra[i] = V[s4[i]].w;
+          res.enclosing = true;
         }
       }
     }
@@ -288,8 +292,116 @@ void ccdCenter(const void* obj, ccd_vec3_t* out) {
 }
 }  // namespace detail
 
-/// \brief Which libccd routine produced a penetration result.
-enum class PenetrationMethod { None, EPA, MPR };
+/// \brief Which routine produced a penetration result: the core's EPA (epa()), libccd's GJK+EPA, libccd's MPR.
+enum class PenetrationMethod { None, EPA, MPR, LibccdEPA };
+
+/// \brief Options of epa().
+struct EpaOptions {
+  double tolerance = 1e-6;  ///< [m] stop when (support along the nearest face normal) - (face distance) <= this
+  int max_iterations = 96;  ///< expansions (each adds one vertex); exceeded: epa() fails (the caller falls back)
+};
+
+/// \brief Expanding Polytope Algorithm on B - A from a tetrahedron of B - A points enclosing the origin (as left by
+/// distance()). Fixed-size storage (no allocation). The polytope is inside B - A, so its nearest face distance is a
+/// LOWER bound of the penetration depth and the support value h(u) = max over B - A of u . x along any unit u is an
+/// UPPER bound; the depth returned is the smallest such upper bound seen (conservative: never under-estimates a
+/// penetration) and is within `tolerance` of the true depth. `normal` is the unit direction from A toward B (B
+/// translated by depth * normal touches A). Returns false (outputs untouched) on a degenerate polytope, storage
+/// exhaustion or the iteration cap: the caller then uses libccd.
+template <class ShapeA, class ShapeB>
+bool epa(const ShapeA& A, const ShapeB& B, const Eigen::Vector3d* tetra, const EpaOptions& opt, double& depth,
+         Eigen::Vector3d& normal) {
+  constexpr int kMaxV = 128, kMaxF = 2 * kMaxV, kMaxE = 3 * kMaxV;
+  struct Face {
+    int v[3];
+    Eigen::Vector3d n;  // outward unit normal
+    double d;           // n . v0: the origin's distance to the face plane
+    bool alive;
+  };
+  Eigen::Vector3d V[kMaxV];
+  Face F[kMaxF];
+  int nv = 4, nf = 0;
+  for (int i = 0; i < 4; ++i) V[i] = tetra[i];
+  const Eigen::Vector3d centre = 0.25 * (V[0] + V[1] + V[2] + V[3]);
+  double scale = 0.0;
+  for (int i = 0; i < 4; ++i) scale = std::max(scale, (V[i] - centre).norm());
+  if (!(scale > 0.0) || !std::isfinite(scale)) return false;
+  // A face (a, b, c) oriented away from `centre` (inside the polytope at every step).
+  auto makeFace = [&](int a, int b, int c) -> bool {
+    if (nf >= kMaxF) return false;
+    Eigen::Vector3d n = (V[b] - V[a]).cross(V[c] - V[a]);
+    const double len = n.norm();
+    if (!(len > 1e-14 * scale * scale)) return false;  // sliver: numerically meaningless normal
+    n /= len;
+    Face& f = F[nf++];
+    f.v[0] = a, f.v[1] = b, f.v[2] = c;
+    if (n.dot(V[a] - centre) < 0.0) n = -n, f.v[1] = c, f.v[2] = b;
+    f.n = n;
+    f.d = n.dot(V[a]);
+    f.alive = true;
+    return f.d > -1e-12 * scale;  // the origin must stay inside
+  };
+  if (!makeFace(0, 1, 2) || !makeFace(0, 3, 1) || !makeFace(0, 2, 3) || !makeFace(1, 3, 2)) return false;
+  double best_h = std::numeric_limits<double>::infinity();
+  Eigen::Vector3d best_u = Eigen::Vector3d::UnitZ();
+  int edges[kMaxE][2];
+  for (int it = 0; it < opt.max_iterations; ++it) {
+    int fi = -1;
+    double dmin = std::numeric_limits<double>::infinity();
+    for (int i = 0; i < nf; ++i)
+      if (F[i].alive && F[i].d < dmin) dmin = F[i].d, fi = i;
+    if (fi < 0) return false;
+    const Eigen::Vector3d u = F[fi].n;
+    Eigen::Vector3d sa, sb;
+    A.support(-u, sa);
+    B.support(u, sb);
+    const Eigen::Vector3d w = sb - sa;
+    const double h = u.dot(w);
+    if (!std::isfinite(h)) return false;
+    if (h < best_h) best_h = h, best_u = u;
+    if (h - dmin <= opt.tolerance) {
+      depth = std::max(best_h, 0.0);
+      normal = -best_u;
+      return true;
+    }
+    if (nv >= kMaxV) return false;
+    const int wi = nv;
+    V[nv++] = w;
+    // Faces that see w go; the boundary of their union (the horizon) is coned to w.
+    int ne = 0;
+    for (int i = 0; i < nf; ++i) {
+      Face& f = F[i];
+      if (!f.alive || !(f.n.dot(w - V[f.v[0]]) > 1e-14 * scale)) continue;
+      f.alive = false;
+      for (int e = 0; e < 3; ++e) {
+        const int a = f.v[e], b = f.v[(e + 1) % 3];
+        int found = -1;
+        for (int j = 0; j < ne; ++j)
+          if (edges[j][0] == b && edges[j][1] == a) {
+            found = j;
+            break;
+          }
+        if (found >= 0) {
+          edges[found][0] = edges[ne - 1][0], edges[found][1] = edges[ne - 1][1];
+          --ne;
+        } else {
+          if (ne >= kMaxE) return false;
+          edges[ne][0] = a, edges[ne][1] = b;
+          ++ne;
+        }
+      }
+    }
+    if (F[fi].alive || ne < 3) return false;  // the nearest face must see its own support point
+    // Reclaim dead face slots before adding the cone.
+    int k = 0;
+    for (int i = 0; i < nf; ++i)
+      if (F[i].alive) F[k++] = F[i];
+    nf = k;
+    for (int j = 0; j < ne; ++j)
+      if (!makeFace(edges[j][0], edges[j][1], wi)) return false;
+  }
+  return false;
+}
 
 /// \brief Penetration of B into A: depth >= 0 and the unit direction to translate B by (depth * dir) to separate
 /// them (i.e. the normal from A toward B). Tries libccd's GJK+EPA, then MPR. Returns the method that succeeded with
@@ -308,7 +420,7 @@ PenetrationMethod penetration(const ShapeA& A, const ShapeB& B, int max_iteratio
   ccd.mpr_tolerance = tolerance;
   ccd.dist_tolerance = tolerance;
   ccd_real_t dep = 0;
-  ccd_vec3_t d, pos;
+  ccd_vec3_t d, pos, sep;
   auto ok = [&]() {
     const Eigen::Vector3d e(d.v[0], d.v[1], d.v[2]);
     const double n = e.norm();
@@ -317,7 +429,15 @@ PenetrationMethod penetration(const ShapeA& A, const ShapeB& B, int max_iteratio
     dir = e / n;
     return true;
   };
-  if (ccdGJKPenetration(&A, &B, &ccd, &dep, &d, &pos) == 0 && ok()) return PenetrationMethod::EPA;
+  // ccdGJKSeparate is ccdGJKPenetration without the contact position (a median over the polytope's vertices
+  // that sorts and allocates); its separation vector is depth * direction.
+  if (ccdGJKSeparate(&A, &B, &ccd, &sep) == 0) {
+    dep = std::sqrt(sep.v[0] * sep.v[0] + sep.v[1] * sep.v[1] + sep.v[2] * sep.v[2]);
+    if (dep > 0.0) {
+      for (int i = 0; i < 3; ++i) d.v[i] = sep.v[i] / dep;
+      if (ok()) return PenetrationMethod::LibccdEPA;
+    }
+  }
   if (ccdMPRPenetration(&A, &B, &ccd, &dep, &d, &pos) == 0 && ok()) return PenetrationMethod::MPR;
   return PenetrationMethod::None;
 }
@@ -373,7 +493,25 @@ SignedResult signedDistance(const ShapeA& A, double ra, const ShapeB& B, double 
   } else {
     double depth = 0.0;
     Eigen::Vector3d n = g.normal;
-    out.penetration = penetration(A, B, opt.max_iterations * 4, std::max(opt.tolerance, 1e-12), depth, n);
+    EpaOptions eo;
+    eo.tolerance = opt.epa_tolerance;
+    // EPA starts from GJK's enclosing tetrahedron. That one depends on the first direction, so a warm-started
+    // query re-runs GJK from the centres: the penetration depth is then a function of the pair alone (identical
+    // for every caller), not of its history.
+    const Result g0 = warm_direction ? distance(A, B, Eigen::Vector3d(cb - ca), opt) : g;
+    if (g0.status == Status::Overlapping && g0.enclosing && epa(A, B, g0.tetra, eo, depth, n))
+      out.penetration = PenetrationMethod::EPA;
+    else
+      out.penetration = penetration(A, B, opt.max_iterations * 4, std::max(opt.tolerance, 1e-12), depth, n);
+    if (out.penetration == PenetrationMethod::LibccdEPA || out.penetration == PenetrationMethod::MPR) {
+      // libccd's depth is its inner polytope's face distance (a lower bound); the support value of A - B along
+      // the direction is an upper bound of the depth: report that (conservative, as epa()).
+      Eigen::Vector3d sa, sb;
+      A.support(n, sa);
+      B.support(-n, sb);
+      const double h = n.dot(sa - sb);
+      if (std::isfinite(h)) depth = std::max(depth, h);
+    }
     if (out.penetration == PenetrationMethod::None) {
       out.trusted = false;
       depth = 0.0;
@@ -453,7 +591,10 @@ struct CylinderShape {
     const Eigen::Vector3d l = R.transpose() * d;
     const double n = std::sqrt(l.x() * l.x() + l.y() * l.y());  // directions here are never below 1e-150
     Eigen::Vector3d c(0.0, 0.0, l.z() >= 0 ? half_height : -half_height);
-    if (n > 1e-300) c.x() = radius * l.x() / n, c.y() = radius * l.y() / n;
+    if (n > 1e-300) {
+      const double s = radius / n;
+      c.x() = s * l.x(), c.y() = s * l.y();
+    }
     out.noalias() = R * c;
     out += p;
     return 0;
