@@ -495,3 +495,31 @@ TEST(Distance, HotPathDoesNotAllocate) {
   }
   EXPECT_EQ(g_allocations.load() - before, 0);
 }
+
+TEST(BodyCover, HillClimbingSupportMatchesBruteForce) {
+  // PieceShape::support() hill-climbs from its previous vertex: on sequences of random, slowly turning and
+  // reversed directions it must return a vertex of maximal value (against a scan of all 2m vertices), with its id.
+  const RobotModel m = test::prototype();
+  KinematicsData d(m);
+  BodyCover cover(m, 12, 24);
+  int checked = 0;
+  for (int trial = 0; trial < 50; ++trial) {
+    forwardKinematics(m, d, test::randomConfiguration(m, rng), true);
+    cover.update(m, d);
+    const PieceShape ps = cover.shape(static_cast<int>(uni(0, cover.numPieces() - 1e-9)));
+    Eigen::Vector3d dir = randomVec(1.0);
+    for (int step = 0; step < 60; ++step) {
+      if (step % 20 == 19) dir = -dir;                        // reversal: the climb goes half way round
+      else if (step % 5 == 4) dir = randomVec(1.0);           // a jump
+      else dir += 0.05 * randomVec(1.0);                      // GJK-like small turns
+      Eigen::Vector3d out;
+      const int id = ps.support(dir, out);
+      double best = -HUGE_VAL;
+      for (int j = 0; j < 2 * ps.m; ++j) best = std::max(best, dir.dot(ps.vertex(j)));
+      EXPECT_GE(dir.dot(out), best - 1e-15 * (1.0 + std::abs(best))) << trial << " " << step;
+      EXPECT_TRUE(test::expectNear(out, ps.vertex(id), 1e-15));
+      ++checked;
+    }
+  }
+  EXPECT_EQ(checked, 3000);
+}

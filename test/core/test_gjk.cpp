@@ -260,3 +260,77 @@ TEST(Gjk, IterationCapGivesUntrustedCollisionNotClear) {
   }
   EXPECT_GT(untrusted, 10);
 }
+
+// ---------------------------------------------------------------------------------------------------------------
+// The core's EPA (epa()) and the body piece's hill-climbing support function.
+// ---------------------------------------------------------------------------------------------------------------
+
+TEST(Gjk, EpaPointInCylinderClosedForm) {
+  // A point inside a cylinder: the penetration depth is min(r - radial, h - |z|) (side or cap). The cylinder is a
+  // curved support function, so EPA only converges to its tolerance: within 1e-6 m, and never shallower.
+  int n = 0;
+  for (int i = 0; i < 2000; ++i) {
+    const double rad = uni(0.02, 0.1), hh = uni(0.02, 0.2);
+    PartShape C;
+    const Frame W{randomRotation(), randomVec(0.1)};
+    C.set(cylinderPart(rad, 2.0 * hh), W);
+    const double rr = rad * std::sqrt(uni(0.0, 0.95)), ang = uni(-M_PI, M_PI), z = uni(-0.95, 0.95) * hh;
+    gjk::PointShape s{W * Eigen::Vector3d(rr * std::cos(ang), rr * std::sin(ang), z)};
+    const double rs = 0.005;
+    const auto r = gjk::signedDistance(C, 0.0, s, rs, opts());
+    const double exact = -std::min(rad - rr, hh - std::abs(z)) - rs;
+    ASSERT_TRUE(std::isfinite(r.distance));
+    ASSERT_TRUE(r.trusted) << i;
+    EXPECT_EQ(r.gjk_status, gjk::Status::Overlapping);
+    EXPECT_EQ(r.penetration, gjk::PenetrationMethod::EPA) << i;
+    EXPECT_NEAR(r.distance, exact, 1e-6) << i;
+    EXPECT_LE(r.distance, exact + 1e-12) << i;  // conservative: the depth is an upper bound
+    ++n;
+  }
+  EXPECT_EQ(n, 2000);
+}
+
+TEST(Gjk, EpaDepthBracketsTheTrueDepthAndIgnoresWarmStarts) {
+  // On random overlapping polytopes: translating B by (depth + 1e-9) along the normal separates the pair (the
+  // depth is an upper bound), translating it by (depth - 2e-6) does not (it is within 1e-6 of the true depth), and
+  // a warm start (any first direction) gives the identical penetration result.
+  int n = 0;
+  for (int i = 0; i < 600; ++i) {
+    std::vector<Eigen::Vector3d> va(12), vb(12);
+    for (auto& x : va) x = randomVec(0.05);
+    for (auto& x : vb) x = randomVec(0.05);
+    const ConvexPart pa = convexPart(va), pb = convexPart(vb);
+    PartShape A, B;
+    A.set(pa, Frame{randomRotation(), randomVec(0.02)});
+    B.set(pb, Frame{randomRotation(), randomVec(0.02)});
+    const auto r = gjk::signedDistance(A, 0.0, B, 0.0, opts());
+    if (r.gjk_status != gjk::Status::Overlapping || r.distance > -1e-4) continue;
+    ASSERT_TRUE(r.trusted);
+    EXPECT_EQ(r.penetration, gjk::PenetrationMethod::EPA) << i;
+    PartShape far = B, near = B;
+    far.polytope.p += (-r.distance + 1e-9) * r.normal;
+    near.polytope.p += (-r.distance - 2e-6) * r.normal;
+    EXPECT_GE(gjk::signedDistance(A, 0.0, far, 0.0, opts()).distance, -1e-9) << i;
+    EXPECT_LT(gjk::signedDistance(A, 0.0, near, 0.0, opts()).distance, 0.0) << i;
+    const Eigen::Vector3d warm = randomVec(1.0);
+    const auto rw = gjk::signedDistance(A, 0.0, B, 0.0, opts(), &warm);
+    EXPECT_EQ(rw.distance, r.distance) << i;
+    EXPECT_TRUE(test::expectNear(rw.normal, r.normal, 0.0));
+    ++n;
+  }
+  EXPECT_GT(n, 100);
+}
+
+TEST(Gjk, EpaRejectsADegenerateStartAndTheCallerFallsBack) {
+  // A flat "tetrahedron" is refused (returns false, outputs untouched), so signedDistance() goes to libccd.
+  const Eigen::Vector3d flat[4] = {{-1, -1, 0}, {1, -1, 0}, {0, 1, 0}, {0, 0, 0}};
+  gjk::PointShape a, b;
+  double depth = -7.0;
+  Eigen::Vector3d n(3, 4, 5);
+  EXPECT_FALSE(gjk::epa(a, b, flat, gjk::EpaOptions(), depth, n));
+  EXPECT_EQ(depth, -7.0);
+  EXPECT_EQ(n, Eigen::Vector3d(3, 4, 5));
+  const Eigen::Vector3d nan = Eigen::Vector3d::Constant(std::nan(""));
+  const Eigen::Vector3d bad[4] = {nan, nan, nan, nan};
+  EXPECT_FALSE(gjk::epa(a, b, bad, gjk::EpaOptions(), depth, n));
+}

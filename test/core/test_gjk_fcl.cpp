@@ -119,3 +119,31 @@ TEST(GjkVsFcl, BodyPieceAgainstEveryShape) {
   }
   EXPECT_GT(n, 300);
 }
+
+TEST(GjkVsFcl, EpaDepthAgreesWithFclToItsTolerance) {
+  // The core's EPA (tolerance 1e-6 m, an upper bound of the depth) against FCL's signed distance on overlapping
+  // polytope pairs and on body pieces against boxes and polytopes: within 1e-6 m (FCL at tolerance 1e-9), and
+  // never shallower than FCL's by more than that. (RandomPolytopePairsOverlapping keeps its looser 1e-4 check.)
+  int n = 0;
+  double worst = 0.0;
+  for (int i = 0; i < 800; ++i) {
+    const auto va = randomPoints(16, 0.05), vb = randomPoints(16, 0.05);
+    const Frame Fa{randomRotation(), randomVec(0.02)}, Fb{randomRotation(), randomVec(0.02)};
+    PartShape A, B;
+    const ConvexPart pa = convexPart(va), pb = convexPart(vb);
+    A.set(pa, Fa);
+    B.set(pb, Fb);
+    const auto r = gjk::signedDistance(A, 0.0, B, 0.0, gjk::Options());
+    if (r.gjk_status != gjk::Status::Overlapping || r.distance > -1e-4) continue;
+    ASSERT_TRUE(r.trusted);
+    EXPECT_EQ(r.penetration, gjk::PenetrationMethod::EPA);
+    const double f = test::fclDistance(test::fclConvex(va), test::fclPose(Fa.R, Fa.p), test::fclConvex(vb),
+                                       test::fclPose(Fb.R, Fb.p), true, fcl::GST_LIBCCD, 1e-9);
+    EXPECT_NEAR(r.distance, f, 1e-6) << i;
+    EXPECT_LE(r.distance, f + 1e-6) << i;
+    worst = std::max(worst, std::abs(r.distance - f));
+    ++n;
+  }
+  EXPECT_GT(n, 200);
+  std::printf("EPA on overlapping polytope pairs: %d, max |ours - FCL| = %.3g m\n", n, worst);
+}

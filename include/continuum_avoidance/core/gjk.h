@@ -62,7 +62,8 @@ struct Result {
   int id_a[4] = {0, 0, 0, 0};  ///< support ids (of A) of those vertices
   double lambda[4] = {0, 0, 0, 0};  ///< their barycentric weights (sum 1): point_a = sum lambda_i a_i
   bool enclosing = false;  ///< Overlapping with a non-degenerate tetrahedron of B - A points containing the origin
-  Eigen::Vector3d tetra[4];  ///< that tetrahedron (w = b - a), if `enclosing` (the start of epa())
+  int simplex_size = 0;    ///< Overlapping: number of B - A points in `tetra` (4 if `enclosing`)
+  Eigen::Vector3d tetra[4];  ///< Overlapping: the final simplex (w = b - a), the start of epa()
 };
 
 namespace detail {
@@ -236,7 +237,7 @@ Result distance(const ShapeA& A, const ShapeB& B, const Eigen::Vector3d& dir0, c
         if (!detail::closestTetrahedron(V, s4, next)) {
           overlap = true;
           cur.n = 4;
-          for (int i = 0; i < 4; ++i) cur.idx[i] = s4[i], cur.lambda[i] = 0.25, res.tetra[i] = V[s4[i]].w;
+          for (int i = 0; i < 4; ++i) cur.idx[i] = s4[i], cur.lambda[i] = 0.25;
           res.enclosing = true;
         }
       }
@@ -261,6 +262,8 @@ Result distance(const ShapeA& A, const ShapeB& B, const Eigen::Vector3d& dir0, c
     res.lambda[i] = cur.lambda[i];
   }
   if (overlap) {
+    res.simplex_size = cur.n;
+    for (int i = 0; i < cur.n; ++i) res.tetra[i] = V[cur.idx[i]].w;
     res.status = Status::Overlapping;
     res.distance = 0.0;
     res.upper = std::sqrt(std::max(vv, 0.0));
@@ -326,6 +329,7 @@ bool epa(const ShapeA& A, const ShapeB& B, const Eigen::Vector3d* tetra, const E
   double scale = 0.0;
   for (int i = 0; i < 4; ++i) scale = std::max(scale, (V[i] - centre).norm());
   if (!(scale > 0.0) || !std::isfinite(scale)) return false;
+  if (!(std::abs((V[1] - V[0]).cross(V[2] - V[0]).dot(V[3] - V[0])) > 1e-9 * scale * scale * scale)) return false;
   // A face (a, b, c) oriented away from `centre` (inside the polytope at every step).
   auto makeFace = [&](int a, int b, int c) -> bool {
     if (nf >= kMaxF) return false;
@@ -339,7 +343,10 @@ bool epa(const ShapeA& A, const ShapeB& B, const Eigen::Vector3d* tetra, const E
     f.n = n;
     f.d = n.dot(V[a]);
     f.alive = true;
-    return f.d > -1e-12 * scale;  // the origin must stay inside
+    // The origin must be inside (up to GJK's touch distance: a start simplex through the origin). If it is
+    // slightly outside, the stop test stays sound: the returned h is an upper bound, and h - dmin <= tol with
+    // dmin < 0 means h < tol.
+    return f.d > -1e-9 * scale;
   };
   if (!makeFace(0, 1, 2) || !makeFace(0, 3, 1) || !makeFace(0, 2, 3) || !makeFace(1, 3, 2)) return false;
   double best_h = std::numeric_limits<double>::infinity();
@@ -401,6 +408,61 @@ bool epa(const ShapeA& A, const ShapeB& B, const Eigen::Vector3d* tetra, const E
       if (!makeFace(edges[j][0], edges[j][1], wi)) return false;
   }
   return false;
+}
+
+/// \brief Completes GJK's final simplex (1-3 points of B - A with the origin on or within `touch` of it) to a
+/// tetrahedron for epa(), with support points of B - A in directions that raise its dimension. Returns false if
+/// B - A is (numerically) flat in every direction tried (epa() is then skipped and libccd used).
+template <class ShapeA, class ShapeB>
+bool completeSimplex(const ShapeA& A, const ShapeB& B, Eigen::Vector3d* w, int n) {
+  if (n < 1 || n > 4) return false;
+  auto sup = [&](const Eigen::Vector3d& u) {
+    Eigen::Vector3d sa, sb;
+    A.support(-u, sa);
+    B.support(u, sb);
+    return Eigen::Vector3d(sb - sa);
+  };
+  double scale = 0.0;
+  for (int i = 0; i < n; ++i) scale = std::max(scale, w[i].norm());
+  const double eps = 1e-9 * std::max(scale, 1e-3);
+  if (n == 1) {
+    for (int a = 0; a < 6 && n == 1; ++a) {
+      Eigen::Vector3d u = Eigen::Vector3d::Zero();
+      u[a / 2] = a % 2 ? -1.0 : 1.0;
+      const Eigen::Vector3d x = sup(u);
+      if ((x - w[0]).norm() > eps) w[n++] = x;
+    }
+    if (n == 1) return false;
+  }
+  if (n == 2) {
+    const Eigen::Vector3d e = (w[1] - w[0]).normalized();
+    int a = 0;
+    for (int i = 1; i < 3; ++i) if (std::abs(e[i]) < std::abs(e[a])) a = i;
+    const Eigen::Vector3d u = e.cross(Eigen::Vector3d::Unit(a)).normalized();
+    for (const Eigen::Vector3d& dir : {u, Eigen::Vector3d(-u), Eigen::Vector3d(e.cross(u)), Eigen::Vector3d(-e.cross(u))}) {
+      const Eigen::Vector3d x = sup(dir);
+      if ((x - w[0]).cross(e).norm() > eps) {
+        w[n++] = x;
+        break;
+      }
+    }
+    if (n == 2) return false;
+  }
+  if (n == 3) {
+    const Eigen::Vector3d nt = (w[1] - w[0]).cross(w[2] - w[0]);
+    const double len = nt.norm();
+    if (!(len > 0.0)) return false;
+    const Eigen::Vector3d u = nt / len;
+    for (const Eigen::Vector3d& dir : {u, Eigen::Vector3d(-u)}) {
+      const Eigen::Vector3d x = sup(dir);
+      if (std::abs(u.dot(x - w[0])) > eps) {
+        w[n++] = x;
+        break;
+      }
+    }
+    if (n == 3) return false;
+  }
+  return true;
 }
 
 /// \brief Penetration of B into A: depth >= 0 and the unit direction to translate B by (depth * dir) to separate
@@ -499,7 +561,10 @@ SignedResult signedDistance(const ShapeA& A, double ra, const ShapeB& B, double 
     // query re-runs GJK from the centres: the penetration depth is then a function of the pair alone (identical
     // for every caller), not of its history.
     const Result g0 = warm_direction ? distance(A, B, Eigen::Vector3d(cb - ca), opt) : g;
-    if (g0.status == Status::Overlapping && g0.enclosing && epa(A, B, g0.tetra, eo, depth, n))
+    Eigen::Vector3d start[4];
+    for (int i = 0; i < g0.simplex_size; ++i) start[i] = g0.tetra[i];
+    if (g0.status == Status::Overlapping && completeSimplex(A, B, start, g0.simplex_size) &&
+        epa(A, B, start, eo, depth, n))
       out.penetration = PenetrationMethod::EPA;
     else
       out.penetration = penetration(A, B, opt.max_iterations * 4, std::max(opt.tolerance, 1e-12), depth, n);
