@@ -5,6 +5,8 @@
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <map>
 #include <random>
@@ -269,14 +271,15 @@ double measuredOverApproximation(int k, int m) {
 const std::vector<std::pair<int, int>> kCovers = {{8, 16}, {10, 16}, {10, 24}, {12, 16}, {12, 20},
                                                   {12, 24}, {14, 20}, {16, 16}, {16, 24}, {8, 32}};
 
-/// Console output plus a record of every run's real time [ns] by name.
+/// Console output plus a record of every run's CPU time [ns] by name.
 class Recorder : public benchmark::ConsoleReporter {
  public:
   std::map<std::string, double> ns, narrow;
   void ReportRuns(const std::vector<Run>& runs) override {
     for (const auto& r : runs)
       if (r.run_type == Run::RT_Iteration) {
-        ns[r.benchmark_name()] = r.GetAdjustedRealTime() / benchmark::GetTimeUnitMultiplier(r.time_unit) * 1e9;
+        // CPU time: on these shared machines the wall time also counts the time the process waits for a core.
+        ns[r.benchmark_name()] = r.GetAdjustedCPUTime() / benchmark::GetTimeUnitMultiplier(r.time_unit) * 1e9;
         auto it = r.counters.find("narrow_pairs");
         if (it != r.counters.end()) narrow[r.benchmark_name()] = it->second;
       }
@@ -303,7 +306,10 @@ int main(int argc, char** argv) {
     benchmark::RegisterBenchmark("FullBody3Obstacles", BM_FullBody3Obstacles)->Args({km.first, km.second, 100, 0})->Unit(benchmark::kMicrosecond);
     benchmark::RegisterBenchmark("SetConfiguration", BM_SetConfiguration)->Args({km.first, km.second});
   }
-  for (int cut : {100, 50, 30, 20, 10}) {
+  const int def_cut = static_cast<int>(std::lround(1e3 * def.broad_phase_cutoff));  // [mm]
+  std::vector<int> cuts = {100, 50, 30, 20, 10};
+  if (std::find(cuts.begin(), cuts.end(), def_cut) == cuts.end()) cuts.insert(cuts.begin() + 2, def_cut);
+  for (int cut : cuts) {
     if (cut != 100)
       benchmark::RegisterBenchmark("FullBody3Obstacles", BM_FullBody3Obstacles)->Args({K, M, cut, 0})->Unit(benchmark::kMicrosecond);
     benchmark::RegisterBenchmark("FullBody3Obstacles", BM_FullBody3Obstacles)->Args({K, M, cut, 1})->Unit(benchmark::kMicrosecond);
@@ -316,7 +322,7 @@ int main(int argc, char** argv) {
     auto it = rec.ns.find(name);
     return it == rec.ns.end() ? -1.0 : it->second;
   };
-  std::printf("\nPiece vs obstacle part, default cover k = %d, m = %d (ns per query; FCL = fcl::distance on the same pairs)\n", K, M);
+  std::printf("\nPiece vs obstacle part, default cover k = %d, m = %d (CPU ns per query; FCL = fcl::distance on the same pairs)\n", K, M);
   std::printf("%-12s %-12s %10s %10s %8s\n", "shape", "case", "ours_ns", "fcl_ns", "fcl/ours");
   for (int s = 0; s < 5; ++s)
     for (int ov = 0; ov < 2; ++ov) {
@@ -335,9 +341,9 @@ int main(int argc, char** argv) {
                 1e3 * measuredOverApproximation(km.first, km.second), get("Pair/0/0" + a), get("Pair/1/0" + a),
                 get("FullBody3Obstacles" + a + "/100/0") * 1e-3, get("SetConfiguration" + a));
   }
-  std::printf("\nFull body (FK + pieces + all pairs with broad phase + gradients) vs 3 obstacles with 5-40 mm clearance, k = %d, m = %d\n", K, M);
+  std::printf("\nFull body (FK + pieces + all pairs with broad phase + gradients) vs 3 obstacles with 5-40 mm clearance, k = %d, m = %d, CPU us (default cutoff %d mm)\n", K, M, def_cut);
   std::printf("%12s %14s %18s %14s\n", "cutoff_mm", "random_us", "tracking_warm_us", "narrow_pairs");
-  for (int cut : {100, 50, 30, 20, 10}) {
+  for (int cut : cuts) {
     const std::string a = "FullBody3Obstacles/" + std::to_string(K) + "/" + std::to_string(M) + "/" + std::to_string(cut);
     std::printf("%12d %14.2f %18.2f %14.1f\n", cut, get(a + "/0") * 1e-3, get(a + "/1") * 1e-3,
                 rec.narrow.count(a + "/0") ? rec.narrow[a + "/0"] : -1.0);

@@ -162,6 +162,33 @@ void DistanceEvaluator::pieceBoundingSphere(int piece, Eigen::Vector3d& center, 
   radius = p.sphere_r;
 }
 
+namespace {
+/// q - p for the closest points p on segment [p1, q1] and q on [p2, q2] (Ericson, Real-Time Collision Detection,
+/// 5.1.9); zero for intersecting segments.
+Eigen::Vector3d segmentSegmentDirection(const Eigen::Vector3d& p1, const Eigen::Vector3d& q1,
+                                        const Eigen::Vector3d& p2, const Eigen::Vector3d& q2) {
+  const Eigen::Vector3d d1 = q1 - p1, d2 = q2 - p2, r = p1 - p2;
+  const double a = d1.squaredNorm(), e = d2.squaredNorm(), f = d2.dot(r);
+  double s = 0.0, t = 0.0;
+  if (a <= 1e-300 && e <= 1e-300) return p2 - p1;
+  if (a <= 1e-300) {
+    t = std::clamp(f / e, 0.0, 1.0);
+  } else {
+    const double c = d1.dot(r);
+    if (e <= 1e-300) {
+      s = std::clamp(-c / a, 0.0, 1.0);
+    } else {
+      const double b = d1.dot(d2), denom = a * e - b * b;
+      s = denom > 1e-300 ? std::clamp((b * f - c * e) / denom, 0.0, 1.0) : 0.0;
+      t = (b * s + f) / e;
+      if (t < 0.0) t = 0.0, s = std::clamp(-c / a, 0.0, 1.0);
+      else if (t > 1.0) t = 1.0, s = std::clamp((b - c) / a, 0.0, 1.0);
+    }
+  }
+  return (p2 + t * d2) - (p1 + s * d1);
+}
+}  // namespace
+
 void DistanceEvaluator::pairDistance(const RobotModel& model, KinematicsData& data, int piece,
                                      const std::vector<Obstacle>& obstacles, int obstacle, int part, double t,
                                      bool gradient, Chart chart, PairDistance& out) const {
@@ -187,6 +214,17 @@ void DistanceEvaluator::pairDistance(const RobotModel& model, KinematicsData& da
   const ConvexPart& cp = ob.parts[part];
   PartShape B;
   B.set(cp, ob.poseAt(t) * cp.pose);
+  if (cp.type == ShapeType::Cylinder) {
+    // A cylinder's curved rim makes GJK from the centres take ~10 iterations. A better first direction (used only
+    // without a warm start): between the closest points of the piece's chord and the cylinder's axis segment.
+    const BodyPiece& bp = impl_->cover.piece(piece);
+    const Eigen::Vector3d ax = B.cylinder.R.col(2) * B.cylinder.half_height;
+    const Eigen::Vector3d dir = segmentSegmentDirection(bp.cs[0].c, bp.cs[1].c, B.cylinder.p - ax, B.cylinder.p + ax);
+    if (dir.squaredNorm() > 1e-24) {
+      narrow(model, data, piece, B, ob.velocityAt(t), obstacle, part, gradient, chart, &dir, out);
+      return;
+    }
+  }
   narrow(model, data, piece, B, ob.velocityAt(t), obstacle, part, gradient, chart, nullptr, out);
 }
 
