@@ -5,9 +5,10 @@
 ///
 /// The body (the exact tube of disks perpendicular to the backbone) is covered per segment by k convex pieces that
 /// each contain their part of the tube (body_cover.h says how). Distances are GJK on libccd conventions between a
-/// piece and an obstacle part; overlapping pairs get a negative distance (penetration depth) from libccd's MPR/GJK
-/// penetration. Every reported distance is a lower bound of the exact tube's distance up to 1e-6 m, finite, never
-/// NaN; a result that cannot be trusted is reported as a collision.
+/// piece and an obstacle part; overlapping pairs get a negative distance (penetration depth) from the core's EPA
+/// (gjk::epa(); libccd's GJK+EPA, then MPR, as fallbacks), an upper bound of the depth within 1e-6 m. Every
+/// reported distance is a lower bound of the exact tube's distance up to 1e-6 m, finite, never NaN; a result that
+/// cannot be trusted is reported as a collision.
 ///
 /// This is a CONTRACT used by the tracker (tracker.h); the semantics below are what it relies on.
 
@@ -30,8 +31,8 @@ struct DistanceOptions {
   int pieces_per_segment = 12;     ///< convex pieces per segment (k, >= 2); default chosen from bench_distance
   int polygon_sides = 24;          ///< sides m of each piece's end polygons (>= 3); default chosen from bench_distance
                                    ///< (k = 12, m = 24: the cover exceeds the exact tube by <= 0.80 mm at theta = 2)
-  double broad_phase_cutoff = 0.035; ///< [m] pairs whose bounding spheres (or piece capsule) are farther apart than
-                                   ///< this are culled
+  double broad_phase_cutoff = 0.035; ///< [m] pairs whose bounding spheres, or piece capsule, are farther apart than
+                                   ///< this are culled (default: the tracker's candidate_cutoff + safety_margin)
   int max_iterations = 64;         ///< GJK iteration cap
   double tolerance = 1e-9;         ///< [m] GJK convergence tolerance on the distance
 };

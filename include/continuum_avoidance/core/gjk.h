@@ -1,7 +1,8 @@
 #pragma once
 /// \file gjk.h
 /// \brief GJK separation distance between two convex sets given by support functions, on libccd's conventions, and
-/// libccd's EPA / MPR penetration for the overlapping case.
+/// the penetration depth for the overlapping case: an allocation-free EPA (epa()) from GJK's final simplex, with
+/// libccd's EPA / MPR as fallbacks.
 ///
 /// libccd 2.1 has no separation-distance function, so the distance loop is here (Gilbert-Johnson-Keerthi with
 /// Ericson's closest-point-on-simplex sub-algorithm and barycentric witnesses). A shape is any type with
