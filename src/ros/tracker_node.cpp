@@ -63,10 +63,13 @@ TrackerNodeOptions TrackerNodeOptions::load(ParamReader& r) {
   r.optionalNumber("tendon_stroke", t.tendon_stroke, 0.0, 1.0);
   r.optionalInteger("pieces_per_segment", t.distance.pieces_per_segment, 1, 1000);
   r.optionalNumber("broad_phase_cutoff", t.distance.broad_phase_cutoff, 0.0, 100.0, true);
+  r.optionalNumber("candidate_cutoff", t.candidate_cutoff, 0.0, 1.0);
+  r.optionalInteger("max_resolves", t.max_resolves, 0, 100);
   r.checkKnownKeys({"robot_file", "scenario_file", "world_frame", "rate", "step_on_target", "target_timeout",
                     "obstacle_timeout", "configuration_timeout", "resync_threshold", "safety_margin", "max_step",
                     "max_tip_speed", "tracking_tolerance", "regularization", "max_evaluations", "max_time",
-                    "tendon_stroke", "pieces_per_segment", "broad_phase_cutoff"});
+                    "tendon_stroke", "pieces_per_segment", "broad_phase_cutoff", "candidate_cutoff",
+                    "max_resolves"});
   if (r.ok()) {
     const double period = 1.0 / o.rate;
     t.dt = period;
