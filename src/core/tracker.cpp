@@ -110,6 +110,25 @@ double boxDistance(const Region& r, const Eigen::Vector3d& p, Eigen::Vector3d& d
   return diff.norm();
 }
 
+/// True if two obstacle lists have the same geometry at their times (same parts, sizes and world poses).
+bool sameGeometry(const std::vector<Obstacle>& a, double ta, const std::vector<Obstacle>& b, double tb) {
+  if (a.size() != b.size()) return false;
+  for (size_t i = 0; i < a.size(); ++i) {
+    const Obstacle &x = a[i], &y = b[i];
+    if (x.parts.size() != y.parts.size()) return false;
+    const Frame fx = x.poseAt(ta), fy = y.poseAt(tb);
+    if (fx.p != fy.p || fx.R != fy.R) return false;
+    for (size_t k = 0; k < x.parts.size(); ++k) {
+      const ConvexPart &p = x.parts[k], &q = y.parts[k];
+      if (p.type != q.type || p.radius != q.radius || p.size != q.size || p.height != q.height ||
+          p.pose.p != q.pose.p || p.pose.R != q.pose.R || p.vertices != q.vertices ||
+          p.bounding_radius != q.bounding_radius)
+        return false;
+    }
+  }
+  return true;
+}
+
 /// The tracker's distance evaluator culls at the candidate cutoff beyond the margin: a culled pair reports a lower
 /// bound above it, which is all the tracker needs (it is neither a candidate nor a violation).
 DistanceOptions trackerDistanceOptions(const TrackerOptions& o) {
@@ -174,7 +193,15 @@ struct Tracker::Impl {
   double best_f = HUGE_VAL;
   bool have_best = false;
 
+  // The all-pairs result of the last accepted step's post-check, reused as the next step's start when neither the
+  // configuration nor the obstacles' geometry changed (static scenes: half of the per-step distance work).
+  bool reuse_valid = false;
+  std::vector<Obstacle> reuse_obstacles;
+  double reuse_time = 0.0;
+
   // Scratch.
+  std::vector<double> start_distance;
+  std::vector<char> start_untrusted;
   DistanceResult all;
   std::vector<double> cvals;
   Eigen::VectorXd xe, uvq, gbuf;
@@ -571,10 +598,13 @@ struct Tracker::Impl {
     obstacle_margin.resize(obs.size());
     for (size_t o = 0; o < obs.size(); ++o)
       obstacle_margin[o] = opt.safety_margin + obs[o].velocityAt(time).norm() * opt.dt;
-    dist.setConfiguration(model, data);
-    dist.allPairs(model, data, obs, time, false, Chart::UV, all);
-    std::vector<double> start_distance(all.pairs.size());
-    std::vector<char> start_untrusted(all.pairs.size());
+    if (!(reuse_valid && sameGeometry(obs, time, reuse_obstacles, reuse_time))) {
+      dist.setConfiguration(model, data);
+      dist.allPairs(model, data, obs, time, false, Chart::UV, all);
+    }
+    reuse_valid = false;
+    start_distance.resize(all.pairs.size());
+    start_untrusted.resize(all.pairs.size());
     double start_min = HUGE_VAL;
     for (size_t i = 0; i < all.pairs.size(); ++i) {
       start_distance[i] = all.pairs[i].distance;
@@ -674,7 +704,10 @@ struct Tracker::Impl {
       return finish(r, t0);
     }
 
-    // Accept.
+    // Accept. `all` now holds every pair at x_acc, obstacles at `time`: the next step may start from it.
+    reuse_valid = true;
+    if (!sameGeometry(obs, time, reuse_obstacles, reuse_time)) reuse_obstacles = obs;
+    reuse_time = time;
     Eigen::Map<const Eigen::VectorXd> xa(x_acc.data(), nx);
     forwardKinematicsUV(model, data, xa, false);
     r.tip = data.tip().p;
@@ -735,6 +768,7 @@ Tracker::Tracker(const RobotModel& model, const TrackerOptions& options)
 Tracker::~Tracker() = default;
 
 void Tracker::reset(const Eigen::VectorXd& q) {
+  if (q.size() == impl_->nx && q == impl_->q) return;  // the configuration the tracker already holds (bit for bit)
   if (q.size() != impl_->nx)
     throw std::invalid_argument("Tracker::reset: configuration has " + std::to_string(q.size()) + " entries, expected " +
                                 std::to_string(impl_->nx));
@@ -749,6 +783,7 @@ void Tracker::reset(const Eigen::VectorXd& q) {
   }
   impl_->x_prev = uv;
   impl_->q = q;  // exactly as given: a step that changes nothing returns it unchanged
+  impl_->reuse_valid = false;
 }
 
 const Eigen::VectorXd& Tracker::configuration() const { return impl_->q; }
