@@ -59,6 +59,9 @@ using Clock = std::chrono::steady_clock;
 /// Length scale of the NLP [m]: objective and clearance constraints are expressed in units of it, so that the
 /// solver's tolerances and quasi-Newton model see numbers of order one.
 constexpr double kScale = 0.01;
+/// Length scale of the objective [m]: about the tip displacement per radian, so that the objective's Hessian in
+/// (u, v) is of order one and SLSQP's identity start for its quasi-Newton model is close to it.
+constexpr double kObjectiveScale = 0.3;
 /// Extra clearance [m] the NLP asks for beyond the margin, so that a solution at the solver's feasibility
 /// tolerance still passes the post-check, which uses the margin itself.
 constexpr double kMarginBuffer = 2e-6;
@@ -105,6 +108,34 @@ double boxDistance(const Region& r, const Eigen::Vector3d& p, Eigen::Vector3d& d
   const Eigen::Vector3d lo = r.center - 0.5 * r.size, hi = r.center + 0.5 * r.size;
   diff = p - p.cwiseMax(lo).cwiseMin(hi);
   return diff.norm();
+}
+
+/// True if two obstacle lists have the same geometry at their times (same parts, sizes and world poses).
+bool sameGeometry(const std::vector<Obstacle>& a, double ta, const std::vector<Obstacle>& b, double tb) {
+  if (a.size() != b.size()) return false;
+  for (size_t i = 0; i < a.size(); ++i) {
+    const Obstacle &x = a[i], &y = b[i];
+    if (x.parts.size() != y.parts.size()) return false;
+    const Frame fx = x.poseAt(ta), fy = y.poseAt(tb);
+    if (fx.p != fy.p || fx.R != fy.R) return false;
+    for (size_t k = 0; k < x.parts.size(); ++k) {
+      const ConvexPart &p = x.parts[k], &q = y.parts[k];
+      if (p.type != q.type || p.radius != q.radius || p.size != q.size || p.height != q.height ||
+          p.pose.p != q.pose.p || p.pose.R != q.pose.R || p.vertices != q.vertices ||
+          p.bounding_radius != q.bounding_radius)
+        return false;
+    }
+  }
+  return true;
+}
+
+/// The tracker's distance evaluator culls at the candidate cutoff beyond the margin: a culled pair reports a lower
+/// bound above it, which is all the tracker needs (it is neither a candidate nor a violation).
+DistanceOptions trackerDistanceOptions(const TrackerOptions& o) {
+  o.validate();  // before any member is built from the options
+  DistanceOptions d = o.distance;
+  d.broad_phase_cutoff = std::min(d.broad_phase_cutoff, o.safety_margin + o.candidate_cutoff + 0.005);
+  return d;
 }
 
 }  // namespace
@@ -162,7 +193,15 @@ struct Tracker::Impl {
   double best_f = HUGE_VAL;
   bool have_best = false;
 
+  // The all-pairs result of the last accepted step's post-check, reused as the next step's start when neither the
+  // configuration nor the obstacles' geometry changed (static scenes: half of the per-step distance work).
+  bool reuse_valid = false;
+  std::vector<Obstacle> reuse_obstacles;
+  double reuse_time = 0.0;
+
   // Scratch.
+  std::vector<double> start_distance;
+  std::vector<char> start_untrusted;
   DistanceResult all;
   std::vector<double> cvals;
   Eigen::VectorXd xe, uvq, gbuf;
@@ -170,7 +209,8 @@ struct Tracker::Impl {
   bool recovering = false;
 
   Impl(const RobotModel& m, const TrackerOptions& o)
-      : model(m), opt(o), data(m), dist(m, o.distance), tendons(m), solver(makeSlsqpSolver()), nx(m.numJoints()) {
+      : model(m), opt(o), data(m), dist(m, trackerDistanceOptions(o)), tendons(m), solver(makeSlsqpSolver()),
+        nx(m.numJoints()) {
     opt.validate();
     q = Eigen::VectorXd::Zero(nx);
     x_prev = Eigen::VectorXd::Zero(nx);
@@ -244,7 +284,7 @@ struct Tracker::Impl {
   /// Objective at the cached evaluation; gradient into grad if non-null.
   double objectiveFromCache(const double* x, double* grad) {
     Eigen::Map<const Eigen::VectorXd> xv(x, nx);
-    const double inv_s2 = 1.0 / (kScale * kScale);
+    const double inv_s2 = 1.0 / (kObjectiveScale * kObjectiveScale);
     double f = 0.0;
     if (mode == Mode::Region) {
       // Least change of configuration and tip position; the region itself is a hard constraint.
@@ -359,9 +399,10 @@ struct Tracker::Impl {
     problem.constraint_tol.assign(problem.m, 1e-9);
     problem.max_evaluations = opt.max_evaluations;
     problem.max_time = opt.max_time;
-    problem.xtol_abs = 1e-9;
-    problem.ftol_rel = 1e-14;
-    problem.ftol_abs = 1e-14;
+    // Stopping: 1e-7 rad moves the tip by < 0.1 um; the scaled objective is 0.5 (error / 1 cm)^2.
+    problem.xtol_abs = 1e-7;
+    problem.ftol_rel = 1e-8;
+    problem.ftol_abs = 1e-12;
     d.resize(nc);
     dgrad.resize(nc, nx);
     cvals.resize(problem.m);
@@ -490,6 +531,7 @@ struct Tracker::Impl {
   StepResult finish(StepResult& r, const Clock::time_point& t0) {
     r.solve_time_us = std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
     r.evaluations = evaluations;
+    r.clearance_constraints = static_cast<int>(cands.size());
     return r;
   }
 
@@ -498,6 +540,7 @@ struct Tracker::Impl {
     StepResult r;
     r.q = q;
     evaluations = 0;
+    cands.clear();
     obstacles = &obs;
     t = time;
     // Inputs.
@@ -555,10 +598,13 @@ struct Tracker::Impl {
     obstacle_margin.resize(obs.size());
     for (size_t o = 0; o < obs.size(); ++o)
       obstacle_margin[o] = opt.safety_margin + obs[o].velocityAt(time).norm() * opt.dt;
-    dist.setConfiguration(model, data);
-    dist.allPairs(model, data, obs, time, false, Chart::UV, all);
-    std::vector<double> start_distance(all.pairs.size());
-    std::vector<char> start_untrusted(all.pairs.size());
+    if (!(reuse_valid && sameGeometry(obs, time, reuse_obstacles, reuse_time))) {
+      dist.setConfiguration(model, data);
+      dist.allPairs(model, data, obs, time, false, Chart::UV, all);
+    }
+    reuse_valid = false;
+    start_distance.resize(all.pairs.size());
+    start_untrusted.resize(all.pairs.size());
     double start_min = HUGE_VAL;
     for (size_t i = 0; i < all.pairs.size(); ++i) {
       start_distance[i] = all.pairs[i].distance;
@@ -578,7 +624,14 @@ struct Tracker::Impl {
     std::string why;
     Check ck;
     for (int attempt = 0; attempt <= opt.max_resolves && !accepted; ++attempt) {
+      // One time budget for the whole step: re-solves get what the earlier attempts left.
+      const double left = opt.max_time - std::chrono::duration<double>(Clock::now() - t0).count();
+      if (attempt > 0 && left <= 0.0) {
+        why = "time budget used up" + (why.empty() ? "" : "; " + why);
+        break;
+      }
       buildProblem();
+      problem.max_time = std::max(left, 1e-5);
       std::vector<double> xs = attempt == 0 || !have_best ? std::vector<double>(x_prev.data(), x_prev.data() + nx) : best_x;
       have_best = false;
       best_f = HUGE_VAL;
@@ -651,7 +704,10 @@ struct Tracker::Impl {
       return finish(r, t0);
     }
 
-    // Accept.
+    // Accept. `all` now holds every pair at x_acc, obstacles at `time`: the next step may start from it.
+    reuse_valid = true;
+    if (!sameGeometry(obs, time, reuse_obstacles, reuse_time)) reuse_obstacles = obs;
+    reuse_time = time;
     Eigen::Map<const Eigen::VectorXd> xa(x_acc.data(), nx);
     forwardKinematicsUV(model, data, xa, false);
     r.tip = data.tip().p;
@@ -712,6 +768,7 @@ Tracker::Tracker(const RobotModel& model, const TrackerOptions& options)
 Tracker::~Tracker() = default;
 
 void Tracker::reset(const Eigen::VectorXd& q) {
+  if (q.size() == impl_->nx && q == impl_->q) return;  // the configuration the tracker already holds (bit for bit)
   if (q.size() != impl_->nx)
     throw std::invalid_argument("Tracker::reset: configuration has " + std::to_string(q.size()) + " entries, expected " +
                                 std::to_string(impl_->nx));
@@ -726,6 +783,7 @@ void Tracker::reset(const Eigen::VectorXd& q) {
   }
   impl_->x_prev = uv;
   impl_->q = q;  // exactly as given: a step that changes nothing returns it unchanged
+  impl_->reuse_valid = false;
 }
 
 const Eigen::VectorXd& Tracker::configuration() const { return impl_->q; }
