@@ -31,8 +31,8 @@ struct DistanceOptions {
   int pieces_per_segment = 12;     ///< convex pieces per segment (k, >= 2); default chosen from bench_distance
   int polygon_sides = 24;          ///< sides m of each piece's end polygons (>= 3); default chosen from bench_distance
                                    ///< (k = 12, m = 24: the cover exceeds the exact tube by <= 0.80 mm at theta = 2)
-  double broad_phase_cutoff = 0.035; ///< [m] pairs whose bounding spheres, or piece capsule, are farther apart than
-                                   ///< this are culled (default: the tracker's candidate_cutoff + safety_margin)
+  double broad_phase_cutoff = 0.04; ///< [m] pairs whose bounding spheres, or piece capsule, are farther apart than
+                                   ///< this are culled (default: the tracker's own cull distance at its defaults)
   int max_iterations = 64;         ///< GJK iteration cap
   double tolerance = 1e-9;         ///< [m] GJK convergence tolerance on the distance
 };
