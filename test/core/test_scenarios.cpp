@@ -40,7 +40,10 @@ const std::vector<RunRow>& runOf(const std::string& name, Scenario** sc_out) {
   auto it = cache.find(name);
   if (it == cache.end()) {
     Scenario sc = loadScenarioFile(scenarioDir() + "/" + name + ".yaml");
-    std::vector<RunRow> rows = runScenario(sc);
+    // The evaluation cap, not the wall clock, bounds each step: a loaded machine must not change the run.
+    TrackerOptions o = sc.tracker;
+    o.max_time = 1.0;
+    std::vector<RunRow> rows = runScenario(sc, &o);
     it = cache.emplace(name, std::make_pair(std::move(sc), std::move(rows))).first;
   }
   *sc_out = &it->second.first;

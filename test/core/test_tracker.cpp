@@ -57,10 +57,18 @@ void expectStepFeasible(const RobotModel& m, const TrackerOptions& o, const Eige
   }
 }
 
+/// Options for deterministic tests: the evaluation cap, not the wall clock, bounds each step (a loaded machine must
+/// not change the results).
+TrackerOptions testOptions() {
+  TrackerOptions o;
+  o.max_time = 1.0;
+  return o;
+}
+
 class TrackerTest : public ::testing::Test {
  protected:
   RobotModel model = test::prototype();
-  TrackerOptions opt;
+  TrackerOptions opt = testOptions();
   std::mt19937 rng{2024};
   std::vector<Obstacle> none;
 };

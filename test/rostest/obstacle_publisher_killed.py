@@ -22,7 +22,8 @@ class Killed(unittest.TestCase):
     def test_hold_when_obstacle_publisher_dies(self):
         out = TrackerOutputs()
         clearances = []
-        rospy.Subscriber("clearances", ClearanceArray, lambda m: clearances.append(rospy.Time.now()), queue_size=100)
+        # The publication stamp, not the receipt time: a loaded machine delays delivery, not what the node did.
+        rospy.Subscriber("clearances", ClearanceArray, lambda m: clearances.append(m.header.stamp), queue_size=100)
         s = out.wait_for(lambda s: s.steps > 50 and s.status != TrackingStatus.HOLD, 60.0)
         self.assertIsNotNone(s, "the sim never started tracking")
         self.assertGreater(len(clearances), 0, "no clearances before the kill")
