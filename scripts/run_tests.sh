@@ -9,7 +9,10 @@ cd "$WS_DIR"
 rm -rf "$WS_DIR/build/test_results"
 echo "[test] building and running the tests (gtest + rostest); log: $WS_DIR/test.log"
 set +e
-catkin_make -j"${CA_JOBS:-$(nproc)}" run_tests > "$WS_DIR/test.log" 2>&1
+# Build every test in parallel, then run them one at a time: several rostests at once on two cores would make the
+# timing-sensitive ones (rates, HIL periods) measure the machine rather than the code.
+catkin_make -j"${CA_JOBS:-$(nproc)}" tests > "$WS_DIR/test.log" 2>&1 &&
+  catkin_make -j1 run_tests >> "$WS_DIR/test.log" 2>&1
 rc=$?
 echo "[test] libFuzzer on the frame parser for ${CA_FUZZ_SECONDS:-20} s; log: $WS_DIR/fuzz.log"
 bash "$REPO_DIR/scripts/run_fuzz.sh" "${CA_FUZZ_SECONDS:-20}" > "$WS_DIR/fuzz.log" 2>&1
