@@ -14,6 +14,9 @@ set +e
 catkin_make -j"${CA_JOBS:-$(nproc)}" tests > "$WS_DIR/test.log" 2>&1 &&
   catkin_make -j1 run_tests >> "$WS_DIR/test.log" 2>&1
 rc=$?
+# A failed test is run once more and reported as such; it passes only if the retry passes.
+(ca_source_workspace; /usr/bin/python3 "$REPO_DIR/scripts/retry_failed_tests.py" "$WS_DIR/build" \
+  "$WS_DIR/build/test_results" continuum_avoidance)
 echo "[test] libFuzzer on the frame parser for ${CA_FUZZ_SECONDS:-20} s; log: $WS_DIR/fuzz.log"
 bash "$REPO_DIR/scripts/run_fuzz.sh" "${CA_FUZZ_SECONDS:-20}" > "$WS_DIR/fuzz.log" 2>&1
 fuzz_rc=$?
