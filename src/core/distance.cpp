@@ -41,37 +41,56 @@ struct CrossSectionDerivatives {
 struct DistanceEvaluator::Impl {
   Impl(const RobotModel& model, const DistanceOptions& o)
       : cover(model, o.pieces_per_segment, o.polygon_sides),
-        deriv(static_cast<size_t>(2 * cover.numPieces())),
-        deriv_stamp(static_cast<size_t>(2 * cover.numPieces()), 0u) {
+        k(o.pieces_per_segment),
+        deriv(static_cast<size_t>(model.numSegments() * (o.pieces_per_segment + 1))),
+        deriv_stamp(static_cast<size_t>(model.numSegments()), 0u) {
     gopt.max_iterations = o.max_iterations;
     gopt.tolerance = o.tolerance;
+    bound_opt.max_iterations = 32;
+    bound_opt.tolerance = 1e-6;  // a bound only: GJK's value is a lower bound at any tolerance
   }
   BodyCover cover;
+  int k;  // pieces per segment
   gjk::Options gopt;
+  gjk::Options bound_opt;  // for the capsule lower bound of the broad phase
   unsigned stamp = 1;
-  mutable std::vector<CrossSectionDerivatives> deriv;
-  mutable std::vector<unsigned> deriv_stamp;
+  mutable std::vector<CrossSectionDerivatives> deriv;  // per segment, for arc fractions i / k, i = 0 .. k
+  mutable std::vector<unsigned> deriv_stamp;           // per segment
   mutable std::vector<Frame> obstacle_pose;
   mutable std::vector<double> obstacle_radius;
   mutable std::vector<Eigen::Vector3d> obstacle_velocity;
 
+  /// Derivatives of the cross-section frame at arc fraction (index + end) / k of the piece's segment. Computed once
+  /// per configuration for all k + 1 fractions of a segment by the recurrence the cover is built with:
+  /// T_{i+1} = T_i S (S the constant sub-arc transform), so in the world D_{i+1} = D_i + W_i x (R_i s) + R_i ds and
+  /// W_{i+1} = W_i + R_i ws (ds, ws: S's derivatives; D_0 = W_0 = 0, the segment's base does not depend on its own
+  /// (u, v)). One trigonometric evaluation per segment instead of one per piece end.
   const CrossSectionDerivatives& derivatives(const RobotModel& model, const KinematicsData& data, int piece,
                                              int end) const {
-    const size_t idx = static_cast<size_t>(2 * piece + end);
-    CrossSectionDerivatives& d = deriv[idx];
-    if (deriv_stamp[idx] == stamp) return d;
     const BodyPiece& p = cover.piece(piece);
-    const SegmentState& st = data.seg[p.segment];
-    Frame local;
-    Eigen::Vector3d dp[2], w[2];
-    segmentLocalFrame(model.segment(p.segment).length, end == 0 ? p.f0 : p.f1, st.u, st.v, local, dp, w);
-    const Eigen::Matrix3d& B = p.segment == 0 ? data.base.R : data.seg[p.segment - 1].end.R;
-    for (int c = 0; c < 2; ++c) {
-      d.D[c].noalias() = B * dp[c];
-      d.W[c].noalias() = B * w[c];
+    const int s = p.segment;
+    CrossSectionDerivatives* d = &deriv[static_cast<size_t>(s * (k + 1))];
+    if (deriv_stamp[s] != stamp) {
+      const SegmentState& st = data.seg[s];
+      Frame step;
+      Eigen::Vector3d ds[2], ws[2];
+      segmentLocalFrame(model.segment(s).length, 1.0 / k, st.u, st.v, step, ds, ws);
+      for (int c = 0; c < 2; ++c) d[0].D[c].setZero(), d[0].W[c].setZero();
+      for (int i = 0; i < k; ++i) {
+        const CrossSection& cs = cover.piece(s * k + i).cs[0];
+        Eigen::Matrix3d Ri;
+        Ri.col(0) = cs.e1;
+        Ri.col(1) = cs.e2;
+        Ri.col(2) = cs.e1.cross(cs.e2);
+        const Eigen::Vector3d rs = Ri * step.p;
+        for (int c = 0; c < 2; ++c) {
+          d[i + 1].D[c] = d[i].D[c] + d[i].W[c].cross(rs) + Ri * ds[c];
+          d[i + 1].W[c] = d[i].W[c] + Ri * ws[c];
+        }
+      }
+      deriv_stamp[s] = stamp;
     }
-    deriv_stamp[idx] = stamp;
-    return d;
+    return d[p.index + end];
   }
 
   /// d distance / d q of a pair: -n . (velocity of the body witness), the witness being the convex combination
@@ -143,21 +162,44 @@ void DistanceEvaluator::pieceBoundingSphere(int piece, Eigen::Vector3d& center, 
   radius = p.sphere_r;
 }
 
+namespace {
+/// q - p for the closest points p on segment [p1, q1] and q on [p2, q2] (Ericson, Real-Time Collision Detection,
+/// 5.1.9); zero for intersecting segments.
+Eigen::Vector3d segmentSegmentDirection(const Eigen::Vector3d& p1, const Eigen::Vector3d& q1,
+                                        const Eigen::Vector3d& p2, const Eigen::Vector3d& q2) {
+  const Eigen::Vector3d d1 = q1 - p1, d2 = q2 - p2, r = p1 - p2;
+  const double a = d1.squaredNorm(), e = d2.squaredNorm(), f = d2.dot(r);
+  double s = 0.0, t = 0.0;
+  if (a <= 1e-300 && e <= 1e-300) return p2 - p1;
+  if (a <= 1e-300) {
+    t = std::clamp(f / e, 0.0, 1.0);
+  } else {
+    const double c = d1.dot(r);
+    if (e <= 1e-300) {
+      s = std::clamp(-c / a, 0.0, 1.0);
+    } else {
+      const double b = d1.dot(d2), denom = a * e - b * b;
+      s = denom > 1e-300 ? std::clamp((b * f - c * e) / denom, 0.0, 1.0) : 0.0;
+      t = (b * s + f) / e;
+      if (t < 0.0) t = 0.0, s = std::clamp(-c / a, 0.0, 1.0);
+      else if (t > 1.0) t = 1.0, s = std::clamp((b - c) / a, 0.0, 1.0);
+    }
+  }
+  return (p2 + t * d2) - (p1 + s * d1);
+}
+}  // namespace
+
 void DistanceEvaluator::pairDistance(const RobotModel& model, KinematicsData& data, int piece,
                                      const std::vector<Obstacle>& obstacles, int obstacle, int part, double t,
                                      bool gradient, Chart chart, PairDistance& out) const {
-  // Warm start: if `out` holds this same pair's previous narrow-phase result, start GJK from its normal.
-  const bool warm = out.piece == piece && out.obstacle == obstacle && out.part == part && !out.culled &&
-                    out.trusted && out.distance > 0.0;
-  const Eigen::Vector3d warm_dir = out.normal;
-  out.piece = piece;
-  out.obstacle = obstacle;
-  out.part = part;
-  out.culled = false;
-  if (gradient && out.gradient.size() != model.numJoints()) out.gradient.resize(model.numJoints());
   if (piece < 0 || piece >= numPieces() || obstacle < 0 || obstacle >= static_cast<int>(obstacles.size()) ||
       part < 0 || part >= static_cast<int>(obstacles[obstacle].parts.size()) || !std::isfinite(t)) {
     // Bad indices are a caller bug: report an untrusted contact rather than crash.
+    out.piece = piece;
+    out.obstacle = obstacle;
+    out.part = part;
+    out.culled = false;
+    if (gradient && out.gradient.size() != model.numJoints()) out.gradient.resize(model.numJoints());
     out.segment = -1;
     out.trusted = false;
     out.distance = 0.0;
@@ -172,8 +214,36 @@ void DistanceEvaluator::pairDistance(const RobotModel& model, KinematicsData& da
   const ConvexPart& cp = ob.parts[part];
   PartShape B;
   B.set(cp, ob.poseAt(t) * cp.pose);
+  if (cp.type == ShapeType::Cylinder) {
+    // A cylinder's curved rim makes GJK from the centres take ~10 iterations. A better first direction (used only
+    // without a warm start): between the closest points of the piece's chord and the cylinder's axis segment.
+    const BodyPiece& bp = impl_->cover.piece(piece);
+    const Eigen::Vector3d ax = B.cylinder.R.col(2) * B.cylinder.half_height;
+    const Eigen::Vector3d dir = segmentSegmentDirection(bp.cs[0].c, bp.cs[1].c, B.cylinder.p - ax, B.cylinder.p + ax);
+    if (dir.squaredNorm() > 1e-24) {
+      narrow(model, data, piece, B, ob.velocityAt(t), obstacle, part, gradient, chart, &dir, out);
+      return;
+    }
+  }
+  narrow(model, data, piece, B, ob.velocityAt(t), obstacle, part, gradient, chart, nullptr, out);
+}
+
+void DistanceEvaluator::narrow(const RobotModel& model, KinematicsData& data, int piece, const PartShape& B,
+                               const Eigen::Vector3d& velocity, int obstacle, int part, bool gradient, Chart chart,
+                               const Eigen::Vector3d* hint, PairDistance& out) const {
+  // Warm start: if `out` holds this same pair's previous narrow-phase result, start GJK from its normal; else from
+  // the hint (the normal of the piece's capsule bound), else from the centres.
+  const bool warm = out.piece == piece && out.obstacle == obstacle && out.part == part && !out.culled &&
+                    out.trusted && out.distance > 0.0;
+  const Eigen::Vector3d warm_dir = warm ? out.normal : hint ? *hint : Eigen::Vector3d::Zero();
+  out.piece = piece;
+  out.obstacle = obstacle;
+  out.part = part;
+  out.culled = false;
+  if (gradient && out.gradient.size() != model.numJoints()) out.gradient.resize(model.numJoints());
   const PieceShape A = impl_->cover.shape(piece);
-  const gjk::SignedResult r = gjk::signedDistance(A, 0.0, B, B.radius, impl_->gopt, warm ? &warm_dir : nullptr);
+  const gjk::SignedResult r =
+      gjk::signedDistance(A, 0.0, B, B.radius, impl_->gopt, warm || hint ? &warm_dir : nullptr);
   out.segment = A.piece->segment;
   out.trusted = r.trusted;
   out.distance = r.distance;
@@ -182,7 +252,7 @@ void DistanceEvaluator::pairDistance(const RobotModel& model, KinematicsData& da
   out.normal = r.normal;
   if (gradient) {
     impl_->gradient(model, data, piece, r, chart, out.gradient);
-    out.ddt = r.normal.dot(ob.velocityAt(t));
+    out.ddt = r.normal.dot(velocity);
     if (!out.gradient.allFinite() || !std::isfinite(out.ddt)) {
       out.gradient.setZero();
       out.ddt = 0.0;
@@ -224,6 +294,7 @@ void DistanceEvaluator::allPairs(const RobotModel& model, KinematicsData& data, 
     radii[o] = obstacles[o].boundingRadius();
     vel[o] = gradients ? obstacles[o].velocityAt(t) : Eigen::Vector3d::Zero();
   }
+  PartShape shape;
   size_t idx = 0;
   for (int pi = 0; pi < np; ++pi) {
     const BodyPiece& piece = impl_->cover.piece(pi);
@@ -243,7 +314,37 @@ void DistanceEvaluator::allPairs(const RobotModel& model, KinematicsData& data, 
           gap = (pc - piece.sphere_c).norm() - piece.sphere_r - rp;
           if (gap <= cutoff) gap = std::max(gap, pointSegmentDistance(pc, piece.cs[0].c, piece.cs[1].c) - piece.R - rp);
         }
-        if (gap > cutoff) {
+        // Sharper bound for the pairs left: the piece's capsule (chord + R, which contains it) against the part
+        // itself, by GJK on the cores (a segment against the part's core: cheap supports). GJK's value is a lower
+        // bound of the core distance even before convergence, so this stays a lower bound of the pair's distance.
+        gjk::Result cap;
+        bool have_cap = false;
+        if (gap <= cutoff) {
+          shape.set(cp, W * cp.pose);
+          const gjk::SegmentShape chord{piece.cs[0].c, piece.cs[1].c};
+          cap = gjk::distance(chord, shape, shape.center() - piece.sphere_c, impl_->bound_opt);
+          if (cap.status != gjk::Status::Overlapping && cap.point_a.allFinite() && cap.point_b.allFinite()) {
+            have_cap = true;
+            gap = std::max(gap, cap.distance - piece.R - shape.radius);
+          }
+        }
+        if (gap > cutoff && have_cap) {
+          pd.piece = pi;
+          pd.segment = piece.segment;
+          pd.obstacle = oi;
+          pd.part = k;
+          pd.culled = true;
+          pd.trusted = true;
+          pd.distance = gap;
+          pd.normal = cap.normal;
+          pd.point_on_body = cap.point_a + piece.R * cap.normal;
+          pd.point_on_obstacle = cap.point_b - shape.radius * cap.normal;
+          if (gradients) {
+            if (pd.gradient.size() != model.numJoints()) pd.gradient.resize(model.numJoints());
+            pd.gradient.setZero();
+          }
+          pd.ddt = gradients ? cap.normal.dot(vel[oi]) : 0.0;
+        } else if (gap > cutoff) {
           pd.piece = pi;
           pd.segment = piece.segment;
           pd.obstacle = oi;
@@ -262,7 +363,7 @@ void DistanceEvaluator::allPairs(const RobotModel& model, KinematicsData& data, 
           }
           pd.ddt = gradients ? u.dot(vel[oi]) : 0.0;
         } else {
-          pairDistance(model, data, pi, obstacles, oi, k, t, gradients, chart, pd);
+          narrow(model, data, pi, shape, vel[oi], oi, k, gradients, chart, have_cap ? &cap.normal : nullptr, pd);
         }
         if (pd.distance < out.min_distance) {
           out.min_distance = pd.distance;
