@@ -22,7 +22,8 @@
   <arg name="tracker_rate" default="100" doc="Hz, tracker control rate"/>
   <arg name="sim_rate" default="$(arg tracker_rate)" doc="Hz, rate of the measured configuration"/>
   <arg name="lag" default="0.0" doc="s, first-order lag of the simulated robot"/>
-  <arg name="target_rate" default="0" doc="Hz, target rate (0: the scenario's 1/dt)"/>
+  <arg name="tracker_realtime_priority" default="0" doc="SCHED_FIFO priority of tracker_node (0: normal scheduling)"/>
+  <arg name="target_rate" default="0" doc="Hz, target publishing rate (0: the scenario's 1/dt; the path keeps its timing)"/>
   <arg name="loop" default="false" doc="loop the trajectory"/>
   <arg name="laps" default="1" doc="laps before the trajectory is done"/>
   <arg name="interactive" default="$(arg rviz)" doc="interactive markers to drag obstacles"/>
@@ -63,6 +64,7 @@
     <param name="scenario_file" value="$(arg scenario_file)"/>
     <param name="world_frame" value="$(arg world_frame)"/>
     <param name="rate" value="$(arg tracker_rate)" type="double"/>
+    <param name="realtime_priority" value="$(arg tracker_realtime_priority)" type="int"/>
   </node>
 
   <node unless="$(arg hil)" pkg="continuum_avoidance" type="robot_sim_node" name="robot_sim_node" output="screen">

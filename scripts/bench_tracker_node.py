@@ -5,13 +5,15 @@ its setpoint, on sim2a_multiple_obstacles (3 obstacles), with the tracker, the r
 
 Starts sim.launch headless on its own ROS master, warms up, then records every TrackingStatus for --duration s
 (default 60) and prints:
-  - sustained rate: control steps per second; missed cycles: gaps between consecutive steps longer than 1.5 periods;
+  - sustained rate: control steps per second (the node's step counter); missed cycles: control periods without a step
+    (a gap between two steps longer than 1.5 periods misses round(gap / period) - 1 cycles; statuses this script
+    failed to receive are counted apart, from the step counter, and are not missed cycles);
   - latency, target arrival in tracker_node -> setpoint published (measured in the node, steady clock): median, p99,
     max;
   - end-to-end latency, target stamped by trajectory_publisher -> TrackingStatus received here (two TCPROS hops and
     this Python subscriber's scheduling on top of the above);
   - solve time of the core step.
-usage: scripts/bench_tracker_node.py [--rate HZ] [--duration S] [--warmup S] [--scenario NAME]
+usage: scripts/bench_tracker_node.py [--rate HZ] [--duration S] [--warmup S] [--scenario NAME] [--realtime-priority P]
 """
 import argparse
 import math
@@ -48,6 +50,8 @@ def main():
     ap.add_argument("--duration", type=float, default=60.0)
     ap.add_argument("--warmup", type=float, default=8.0)
     ap.add_argument("--scenario", default="sim2a_multiple_obstacles")
+    ap.add_argument("--realtime-priority", type=int, default=20,
+                    help="SCHED_FIFO priority of tracker_node, as on the robot (0: normal scheduling)")
     a = ap.parse_args()
     here = os.path.dirname(os.path.abspath(__file__))
     with open(os.path.join(here, "..", "config", "tracker_node.yaml")) as f:
@@ -62,7 +66,8 @@ def main():
     log = open(os.path.join(tempfile.gettempdir(), "bench_tracker_node.log"), "w")
     sim = subprocess.Popen(["roslaunch", "-p", str(port), "continuum_avoidance", "sim.launch", "rviz:=false",
                             "loop:=true", "scenario:=" + a.scenario, "tracker_rate:=%g" % a.rate,
-                            "target_rate:=%g" % a.rate, "tracker_config:=" + tmp.name],
+                            "target_rate:=%g" % a.rate, "tracker_config:=" + tmp.name,
+                            "tracker_realtime_priority:=%d" % a.realtime_priority],
                            stdout=log, stderr=subprocess.STDOUT, preexec_fn=os.setsid)
     try:
         import rospy
@@ -100,20 +105,32 @@ def main():
         print("no tracker steps recorded (see %s)" % log.name, file=sys.stderr)
         return 1
     span = steps[-1][1] - steps[0][1]
-    gaps = [b[1] - a_[1] for a_, b in zip(steps, steps[1:])]
-    missed = sum(int(round(g / period)) - 1 for g in gaps if g > 1.5 * period)
+    # A cycle is missed when a control period passes without a step. Statuses this script did not receive (its
+    # subscriber fell behind) are not missed cycles: the node's step counter says how many steps lie between two
+    # received statuses, and only the periods beyond those count.
+    gaps, missed, lost = [], 0, 0
+    for a_, b in zip(steps, steps[1:]):
+        dn = b[6] - a_[6]
+        if dn <= 0:
+            continue
+        g = b[1] - a_[1]
+        lost += dn - 1
+        if dn == 1:
+            gaps.append(g)
+        missed += max(0, int(round(g / period)) - dn) if g > (dn + 0.5) * period else 0
     lat = [r[2] for r in steps if r[2] >= 0]
     e2e = [1e6 * (r[0] - r[3]) for r in steps if r[2] >= 0 and r[3] > 0]
     solve = [r[4] for r in steps if r[4] > 0]
     statuses = {}
     for r in steps:
         statuses[r[5]] = statuses.get(r[5], 0) + 1
-    print("tracker_node benchmark: scenario %s, rate %g Hz (targets and robot simulator at the same rate), %.1f s"
-          % (a.scenario, a.rate, t1 - t0))
+    print("tracker_node benchmark: scenario %s, rate %g Hz (targets and robot simulator at the same rate), %.1f s, "
+          "tracker SCHED_FIFO priority %d" % (a.scenario, a.rate, t1 - t0, a.realtime_priority))
+    nsteps = steps[-1][6] - steps[0][6] + 1
     print("  steps %d over %.2f s: sustained rate %.1f Hz; cycles expected %d; missed cycles %d; longest gap "
-          "%.2f ms; target-triggered steps %d, timer steps %d"
-          % (len(steps), span, (len(steps) - 1) / span, int(round(span / period)) + 1, missed, 1e3 * max(gaps),
-             len(lat), len(steps) - len(lat)))
+          "between consecutive steps %.2f ms; target-triggered steps %d, timer steps %d; statuses not received "
+          "by this script %d" % (nsteps, span, (nsteps - 1) / span, int(round(span / period)) + 1, missed,
+                                 1e3 * max(gaps) if gaps else float("nan"), len(lat), len(steps) - len(lat), lost))
     print("  latency target arrival -> setpoint published (in tracker_node) [us]: median %.0f, p99 %.0f, max %.0f"
           % (pct(lat, 50), pct(lat, 99), max(lat) if lat else float("nan")))
     print("  end-to-end target stamp -> status received by this script [us]:      median %.0f, p99 %.0f, max %.0f"

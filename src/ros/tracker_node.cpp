@@ -9,6 +9,7 @@
 #include "continuum_avoidance/core/kinematics.h"
 #include "continuum_avoidance/core/scenario.h"
 #include "continuum_avoidance/ros/conversions.h"
+#include "continuum_avoidance/ros/realtime.h"
 #include "continuum_avoidance/ros/markers.h"
 
 namespace continuum_avoidance {
@@ -48,6 +49,7 @@ TrackerNodeOptions TrackerNodeOptions::load(ParamReader& r) {
   r.string("world_frame", o.world_frame);
   r.number("rate", o.rate, 0.0, 5000.0, true);
   r.optionalBoolean("step_on_target", o.step_on_target);
+  r.optionalInteger("realtime_priority", o.realtime_priority, 0, 99);
   r.number("target_timeout", o.target_timeout, 0.0, 3600.0, true);
   r.number("obstacle_timeout", o.obstacle_timeout, 0.0, 3600.0, true);
   r.number("configuration_timeout", o.configuration_timeout, 0.0, 3600.0, true);
@@ -65,7 +67,7 @@ TrackerNodeOptions TrackerNodeOptions::load(ParamReader& r) {
   r.optionalNumber("broad_phase_cutoff", t.distance.broad_phase_cutoff, 0.0, 100.0, true);
   r.optionalNumber("candidate_cutoff", t.candidate_cutoff, 0.0, 1.0);
   r.optionalInteger("max_resolves", t.max_resolves, 0, 100);
-  r.checkKnownKeys({"robot_file", "scenario_file", "world_frame", "rate", "step_on_target", "target_timeout",
+  r.checkKnownKeys({"robot_file", "scenario_file", "world_frame", "rate", "step_on_target", "realtime_priority", "target_timeout",
                     "obstacle_timeout", "configuration_timeout", "resync_threshold", "safety_margin", "max_step",
                     "max_tip_speed", "tracking_tolerance", "regularization", "max_evaluations", "max_time",
                     "tendon_stroke", "pieces_per_segment", "broad_phase_cutoff", "candidate_cutoff",
@@ -148,6 +150,9 @@ bool TrackerNode::init() {
   updater_->setHardwareID("continuum_avoidance_tracker");
   updater_->add("tracker", this, &TrackerNode::diagnose);
   timer_ = nh_.createTimer(ros::Duration(1.0 / opt_.rate), &TrackerNode::onTimer, this);
+  // Last, so that every thread is included (roscpp's timer thread starts with the first timer).
+  if (!setRealtimePriority(opt_.realtime_priority, why))
+    ROS_WARN("tracker_node: realtime_priority %d not applied: %s", opt_.realtime_priority, why.c_str());
   ROS_INFO("tracker_node: %.0f Hz, margin %.4f m, timeouts target %.2f s, obstacles %.2f s, configuration %.2f s",
            opt_.rate, opt_.tracker.safety_margin, opt_.target_timeout, opt_.obstacle_timeout,
            opt_.configuration_timeout);

@@ -1,5 +1,7 @@
 #include "continuum_avoidance/ros/trajectory_publisher.h"
 
+#include <cmath>
+
 #include <geometry_msgs/PointStamped.h>
 #include <std_msgs/Bool.h>
 #include <visualization_msgs/MarkerArray.h>
@@ -54,9 +56,12 @@ bool TrajectoryPublisher::init() {
   done.data = false;
   done_pub_.publish(done);
   publishPath();
+  // Advance of the (fractional) target index per tick: the path keeps the scenario's timing (one target per dt)
+  // whatever the publishing rate; between two targets the published point is interpolated linearly.
+  advance_ = 1.0 / (rate * scenario_.tracker.dt);
   timer_ = nh_.createTimer(ros::Duration(1.0 / rate), &TrajectoryPublisher::onTimer, this);
-  ROS_INFO("trajectory_publisher: scenario %s, %zu %s targets at %.1f Hz", scenario_.name.c_str(), scenario_.steps(),
-           scenario_.trajectory_type.c_str(), rate);
+  ROS_INFO("trajectory_publisher: scenario %s, %zu %s targets (one per %.4f s) published at %.1f Hz",
+           scenario_.name.c_str(), scenario_.steps(), scenario_.trajectory_type.c_str(), scenario_.tracker.dt, rate);
   return true;
 }
 
@@ -87,7 +92,7 @@ void TrajectoryPublisher::publishPath() {
 }
 
 void TrajectoryPublisher::restart() {
-  index_ = 0;
+  index_ = 0.0;
   lap_ = 0;
   done_ = false;
   first_subscriber_ = ros::Time();
@@ -109,7 +114,8 @@ void TrajectoryPublisher::onTimer(const ros::TimerEvent&) {
   }
   if ((now - first_subscriber_).toSec() < opt_.start_delay) return;
 
-  const size_t i = std::min(index_, scenario_.steps() - 1);
+  const size_t n = scenario_.steps();
+  const size_t i = std::min(static_cast<size_t>(index_), n - 1);
   if (region_) {
     TargetRegion m;
     m.header.stamp = now;
@@ -121,18 +127,25 @@ void TrajectoryPublisher::onTimer(const ros::TimerEvent&) {
     geometry_msgs::PointStamped m;
     m.header.stamp = now;
     m.header.frame_id = opt_.world_frame;
-    m.point = toPoint(scenario_.targets[i]);
+    // Between target i and the next one (the first again when looping, so that a closed path stays closed).
+    const double frac = done_ ? 0.0 : index_ - static_cast<double>(i);
+    const size_t j = i + 1 < n ? i + 1 : (opt_.loop ? 0 : i);
+    m.point = toPoint((1.0 - frac) * scenario_.targets[i] + frac * scenario_.targets[j]);
     target_pub_.publish(m);
   }
   if (done_) return;
-  if (++index_ >= scenario_.steps()) {
+  index_ += advance_;
+  if (std::abs(index_ - std::round(index_)) < 1e-9) index_ = std::round(index_);  // no drift at rate = 1 / dt
+  // Looping, the lap goes on through the segment from the last target back to the first; otherwise it ends once the
+  // last target has been published.
+  if (opt_.loop ? index_ >= static_cast<double>(n) : i == n - 1) {
     if (opt_.loop) {
-      index_ = 0;
+      index_ = std::fmod(index_, static_cast<double>(n));
     } else if (++lap_ < opt_.laps) {
-      index_ = 0;
+      index_ = 0.0;
     } else {
       done_ = true;
-      index_ = scenario_.steps() - 1;
+      index_ = static_cast<double>(n - 1);
       std_msgs::Bool done;
       done.data = true;
       done_pub_.publish(done);

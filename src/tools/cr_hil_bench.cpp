@@ -3,12 +3,17 @@
 // an absolute-time schedule. Prints missed cycles and the command-to-state latency (send of a velocity frame to the
 // arrival of the state frame that echoes it): median, p99, max.
 //
-//   cr_hil_bench [--duration 60] [--rate 500]
+//   cr_hil_bench [--duration 60] [--rate 500] [--realtime-priority 0]
+//
+// --realtime-priority P > 0 runs both threads under SCHED_FIFO priority P (as the robot's driver and controller
+// nodes run with realtime_priority); refused (not root, no CAP_SYS_NICE): a warning, normal scheduling.
 #include <poll.h>
+#include <sched.h>
 #include <time.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <atomic>
 #include <cmath>
 #include <cstdio>
@@ -45,17 +50,33 @@ double pct(std::vector<double> v, double p) {
 
 int main(int argc, char** argv) {
   double duration = 60.0, rate = 500.0;
+  int priority = 0;
+  if ((argc - 1) % 2 != 0) {
+    std::fprintf(stderr, "usage: cr_hil_bench [--duration S] [--rate HZ] [--realtime-priority P]\n");
+    return 2;
+  }
   for (int i = 1; i + 1 < argc; i += 2) {
     if (!std::strcmp(argv[i], "--duration")) duration = std::atof(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--rate")) rate = std::atof(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--realtime-priority")) priority = std::atoi(argv[i + 1]);
     else {
-      std::fprintf(stderr, "usage: cr_hil_bench [--duration S] [--rate HZ]\n");
+      std::fprintf(stderr, "cr_hil_bench: unknown option %s\nusage: cr_hil_bench [--duration S] [--rate HZ] "
+                   "[--realtime-priority P]\n", argv[i]);
       return 2;
     }
   }
-  if (!(duration > 0) || !(rate > 0)) {
-    std::fprintf(stderr, "cr_hil_bench: --duration and --rate must be > 0\n");
+  if (!(duration > 0) || !(rate > 0) || priority < 0 || priority > 99) {
+    std::fprintf(stderr, "cr_hil_bench: --duration and --rate must be > 0, --realtime-priority in [0, 99]\n");
     return 2;
+  }
+  if (priority > 0) {  // before the device thread starts: it inherits the policy
+    sched_param sp{};
+    sp.sched_priority = priority;
+    if (sched_setscheduler(0, SCHED_FIFO, &sp) != 0) {
+      std::fprintf(stderr, "cr_hil_bench: SCHED_FIFO %d refused (%s): normal scheduling\n", priority,
+                   std::strerror(errno));
+      priority = 0;
+    }
   }
   const std::string pkg = CA_PACKAGE_DIR;
   const RobotModel model = RobotModel::fromYamlFile(pkg + "/config/robot.yaml");
@@ -167,7 +188,8 @@ int main(int argc, char** argv) {
   drv.shutdown(mono() - t0);
   stop = true;
   device.join();
-  std::printf("closed loop over a pty at %.0f Hz for %.1f s: %ld cycles\n", rate, duration, cycles);
+  std::printf("closed loop over a pty at %.0f Hz for %.1f s: %ld cycles (SCHED_FIFO priority %d)\n", rate, duration,
+              cycles, priority);
   std::printf("missed cycles: %ld (no echoing state before the next cycle: %ld, wake-up more than one period late: %ld, "
               "not enabled/ok: %ld)\n",
               no_reply + overruns + not_ok, no_reply, overruns, not_ok);

@@ -48,6 +48,7 @@ struct TrackerNodeOptions {
   std::string world_frame;          ///< required
   double rate = 100.0;              ///< [Hz] control rate; the tracker's dt is 1 / rate
   bool step_on_target = true;       ///< a new target triggers a step at once
+  int realtime_priority = 0;        ///< SCHED_FIFO priority of the node's threads (0: normal scheduling)
   double target_timeout = 0.2;      ///< [s] a target older than this: HOLD
   double obstacle_timeout = 0.5;    ///< [s] obstacles older than this: HOLD
   double configuration_timeout = 0.2;  ///< [s] a measured configuration older than this: HOLD

@@ -1,7 +1,12 @@
 #pragma once
 /// \file trajectory_publisher.h
-/// \brief trajectory_publisher: a scenario's trajectory -> one target per period at the scenario's rate
-/// (1 / dt, or `rate`), and the path as a marker.
+/// \brief trajectory_publisher: a scenario's trajectory -> targets at the scenario's rate (1 / dt) or at `rate`, and
+/// the path as a marker.
+///
+/// The path keeps the scenario's timing at any rate: the scenario's targets are one per dt, and at another `rate` the
+/// published target is the linear interpolation along the path at that time (at 500 Hz on a dt = 0.01 s scenario,
+/// four points between two of its targets), so that raising the rate does not make the target run faster. Region
+/// targets are not interpolated (the region of the last scenario step passed is published).
 ///
 /// Publishes `target` (geometry_msgs/PointStamped; point modes) or `target_region` (TargetRegion; region mode),
 /// `trajectory_markers` (MarkerArray, latched: the path, and the current target) and `~done` (std_msgs/Bool,
@@ -23,7 +28,7 @@ namespace continuum_avoidance {
 struct TrajectoryPublisherOptions {
   std::string scenario_file;  ///< scenario name (config/scenarios/NAME.yaml) or path; required
   std::string world_frame;    ///< required
-  double rate = 0.0;          ///< [Hz] target rate; 0: the scenario's 1 / dt
+  double rate = 0.0;          ///< [Hz] publishing rate; 0: the scenario's 1 / dt (the path's timing is kept)
   bool loop = false;          ///< restart at the first target after the last
   double start_delay = 1.0;   ///< [s] wait after the first subscriber before the first target
   int laps = 1;               ///< repetitions of the trajectory before `done` (loop: ignored)
@@ -45,7 +50,8 @@ class TrajectoryPublisher {
   TrajectoryPublisherOptions opt_;
   Scenario scenario_;
   bool region_ = false;
-  size_t index_ = 0;       ///< next target
+  double index_ = 0.0;     ///< next target, fractional: between targets the point is interpolated
+  double advance_ = 1.0;   ///< index advance per tick: 1 / (rate * dt)
   int lap_ = 0;
   bool done_ = false;
   ros::Time first_subscriber_;
