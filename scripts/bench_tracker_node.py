@@ -12,8 +12,11 @@ Starts sim.launch headless on its own ROS master, warms up, then records every T
     max;
   - end-to-end latency, target stamped by trajectory_publisher -> TrackingStatus received here (two TCPROS hops and
     this Python subscriber's scheduling on top of the above);
-  - solve time of the core step.
+  - solve time of the core step;
+  - the gaps longer than 1.5 periods, and the machine baseline: cyclictest (rt-tests) for the same duration and period
+    before the run, which shows how often this machine fails to wake even a bare realtime thread in time.
 usage: scripts/bench_tracker_node.py [--rate HZ] [--duration S] [--warmup S] [--scenario NAME] [--realtime-priority P]
+                                     [--no-baseline]
 """
 import argparse
 import math
@@ -44,12 +47,38 @@ def free_port():
     return p
 
 
+def machine_baseline(period, duration, priority):
+    """Wake-up latency of a bare periodic SCHED_FIFO thread (cyclictest, rt-tests) on this machine, with nothing
+    else of ours running: the floor under any missed-cycle count (a virtual machine's stalls show here)."""
+    try:
+        out = subprocess.run(["cyclictest", "-m", "-q", "-p", str(priority), "-i", str(int(period * 1e6)), "-t", "1",
+                              "-D", str(int(duration)), "-h", "200000"], capture_output=True, text=True,
+                             timeout=duration + 30).stdout
+    except (OSError, subprocess.TimeoutExpired) as e:
+        return "not measured (%s)" % e
+    late = total = 0
+    mx = float("nan")
+    for line in out.splitlines():
+        if line.startswith("# Max Latencies:"):
+            mx = float(line.split()[-1])
+        elif line.startswith("# Total:"):
+            total = int(line.split()[-1])
+        elif line and not line.startswith("#"):
+            f = line.split()
+            if len(f) >= 2 and int(f[0]) >= period * 1e6:
+                late += int(f[1])
+    return ("cyclictest, SCHED_FIFO %d, %.0f us period, %.0f s, idle: %d wake-ups of %d later than one period, "
+            "max wake-up latency %.0f us" % (priority, period * 1e6, duration, late, total, mx))
+
+
 def main():
     ap = argparse.ArgumentParser(description="tracker_node rate and latency benchmark")
     ap.add_argument("--rate", type=float, default=500.0)
     ap.add_argument("--duration", type=float, default=60.0)
     ap.add_argument("--warmup", type=float, default=8.0)
     ap.add_argument("--scenario", default="sim2a_multiple_obstacles")
+    ap.add_argument("--no-baseline", action="store_true",
+                    help="skip the machine baseline (cyclictest for the same duration and period before the run)")
     ap.add_argument("--realtime-priority", type=int, default=20,
                     help="SCHED_FIFO priority of tracker_node, as on the robot (0: normal scheduling)")
     a = ap.parse_args()
@@ -57,6 +86,7 @@ def main():
     with open(os.path.join(here, "..", "config", "tracker_node.yaml")) as f:
         cfg = yaml.safe_load(f)
     period = 1.0 / a.rate
+    baseline = None if a.no_baseline else machine_baseline(period, a.duration, max(1, a.realtime_priority))
     cfg["max_time"] = min(cfg["max_time"], 0.75 * period)  # the solver budget must fit in the period
     tmp = tempfile.NamedTemporaryFile("w", suffix=".yaml", delete=False)
     yaml.safe_dump(cfg, tmp)
@@ -138,6 +168,11 @@ def main():
     print("  core solve time per step [us]:                                       median %.0f, p99 %.0f, max %.0f"
           % (pct(solve, 50), pct(solve, 99), max(solve) if solve else float("nan")))
     print("  statuses: %s" % ", ".join("%s %d" % kv for kv in sorted(statuses.items())))
+    long_gaps = sorted((g for g in gaps if g > 1.5 * period), reverse=True)
+    print("  gaps longer than 1.5 periods: %d; the longest [ms]: %s"
+          % (len(long_gaps), ", ".join("%.1f" % (1e3 * g) for g in long_gaps[:8])))
+    if baseline:
+        print("  machine baseline: %s" % baseline)
     return 0
 
 

@@ -25,7 +25,7 @@ PKGS=(
   # tests, benchmarks, plots, screenshots
   libgtest-dev googletest libbenchmark-dev libfcl-dev
   python3-matplotlib python3-numpy python3-yaml
-  xvfb libgl1-mesa-dri imagemagick x11-utils
+  xvfb libgl1-mesa-dri imagemagick x11-utils rt-tests
   clang-14 libclang-rt-14-dev
 )
 
