@@ -67,6 +67,9 @@ constexpr double kObjectiveScale = 0.3;
 constexpr double kMarginBuffer = 2e-6;
 /// Tolerance [m] by which a pair that starts inside its (grown) margin may end below its start distance.
 constexpr double kSoftTol = 1e-8;
+/// [m] subtracted from a lower bound carried from the start (GJK's value exceeds the hull distance by up to its
+/// tolerance; lower bounds are carried over several steps).
+constexpr double kBoundSlack = 1e-7;
 /// Region mode, tip outside the region: it is brought in toward the region shrunk by this much [m] on every side.
 constexpr double kRegionInset = 1e-3;
 /// Weight of the clearance deficit (pairs starting inside their grown margin) relative to the task objective.
@@ -148,6 +151,7 @@ struct Tracker::Impl {
   /// by the objective; below the plain safety margin the step is a recovery.
   struct Candidate {
     int piece, obstacle, part;
+    int pair;         ///< index of the pair in `all.pairs`
     double required;  ///< [m] distance the NLP requires of the pair
     bool deficit;     ///< starts inside its grown margin: pushed out by the objective
     double margin;    ///< [m] grown margin of its obstacle
@@ -185,7 +189,8 @@ struct Tracker::Impl {
   Eigen::Matrix<double, 3, Eigen::Dynamic> J;
   Eigen::VectorXd d;      // candidate distances
   Eigen::MatrixXd dgrad;  // candidate distance gradients (rows)
-  PairDistance pd;
+  std::vector<char> dtrusted, dtrusted0;  // candidate results trusted (GJK/EPA converged), at cache_x; scratch
+  std::vector<PairDistance> cpd;     // one result per candidate, kept across evaluations (warm-starts GJK)
   int evaluations = 0;
 
   // Best feasible iterate seen by the constraint callback.
@@ -198,6 +203,20 @@ struct Tracker::Impl {
   bool reuse_valid = false;
   std::vector<Obstacle> reuse_obstacles;
   double reuse_time = 0.0;
+
+  // Where `data` (FK) and the distance evaluator's body cover currently are, so that no evaluation or check redoes
+  // FK or rebuilds the cover at the configuration they already hold.
+  std::vector<double> data_x;
+  bool data_valid = false, data_derivatives = false, cover_valid = false;
+
+  /// The cover's end polygons at x_prev (the step's start), for the post-check's displacement bounds.
+  struct PieceSnapshot {
+    Eigen::Vector3d c[2], e1[2], e2[2];
+    double R;
+  };
+  std::vector<PieceSnapshot> start_pieces;
+  std::vector<double> piece_motion;  // [m] bound on how far any point of each piece moved from x_prev
+  std::vector<int> cand_of_pair;     // candidate index of each pair of `all`, -1 if not a candidate
 
   // Scratch.
   std::vector<double> start_distance;
@@ -219,7 +238,40 @@ struct Tracker::Impl {
     xe.resize(nx);
     uvq.resize(nx);
     gbuf.resize(nx);
-    pd.gradient.resize(nx);
+    data_x.assign(nx, 0.0);
+    start_pieces.resize(dist.numPieces());
+    piece_motion.resize(dist.numPieces());
+  }
+
+  /// FK (with derivatives if asked) at x into `data`, and the body cover if `cover`; nothing that is already there.
+  void placeBody(const double* x, bool derivatives, bool cover) {
+    const bool same = data_valid && std::memcmp(x, data_x.data(), sizeof(double) * nx) == 0;
+    if (!same || (derivatives && !data_derivatives)) {
+      Eigen::Map<const Eigen::VectorXd> xv(x, nx);
+      forwardKinematicsUV(model, data, xv, derivatives);
+      std::memcpy(data_x.data(), x, sizeof(double) * nx);
+      data_valid = true;
+      data_derivatives = derivatives;
+      cover_valid = false;
+    }
+    if (cover && !cover_valid) {
+      dist.setConfiguration(model, data);
+      cover_valid = true;
+    }
+  }
+
+  /// The candidates' per-pair results start from the pairs' results at x_prev (GJK warm start). Only the fields
+  /// the warm start reads are copied (no gradient vector: no allocation).
+  void seedCandidateResult(size_t i, const PairDistance& from) {
+    if (cpd.size() <= i) cpd.resize(i + 1);
+    PairDistance& to = cpd[i];
+    to.piece = from.piece;
+    to.obstacle = from.obstacle;
+    to.part = from.part;
+    to.culled = from.culled;
+    to.trusted = from.trusted;
+    to.distance = from.distance;
+    to.normal = from.normal;
   }
 
   // ----------------------------------------------------------------------------------------------------------------
@@ -227,15 +279,15 @@ struct Tracker::Impl {
   // ----------------------------------------------------------------------------------------------------------------
 
   /// FK, tip, and the candidate distances at x (values only), into tip / d.
+  /// The body cover is built only if there are candidate pairs (it is needed for nothing else).
   void evaluateValues(const double* x) {
-    Eigen::Map<const Eigen::VectorXd> xv(x, nx);
-    forwardKinematicsUV(model, data, xv, false);
+    placeBody(x, false, !cands.empty());
     tip = data.tip().p;
-    dist.setConfiguration(model, data);
     for (size_t i = 0; i < cands.size(); ++i) {
       const Candidate& c = cands[i];
-      dist.pairDistance(model, data, c.piece, *obstacles, c.obstacle, c.part, t, false, Chart::UV, pd);
-      d[i] = pd.distance;
+      dist.pairDistance(model, data, c.piece, *obstacles, c.obstacle, c.part, t, false, Chart::UV, cpd[i]);
+      d[i] = cpd[i].distance;
+      dtrusted[i] = cpd[i].trusted;
     }
   }
 
@@ -256,6 +308,7 @@ struct Tracker::Impl {
       evaluateValues(x);
       const Eigen::Vector3d tip0 = tip;
       const Eigen::VectorXd d0 = d.head(nc);
+      dtrusted0 = dtrusted;  // no allocation once grown
       std::memcpy(xe.data(), x, sizeof(double) * nx);
       for (int j = 0; j < nx; ++j) {
         xe[j] += h;
@@ -266,18 +319,18 @@ struct Tracker::Impl {
       }
       tip = tip0;
       d.head(nc) = d0;
+      dtrusted.swap(dtrusted0);
       return;
     }
-    Eigen::Map<const Eigen::VectorXd> xv(x, nx);
-    forwardKinematicsUV(model, data, xv, true);
+    placeBody(x, true, nc > 0);
     tip = data.tip().p;
     tipJacobian(model, data, Chart::UV, &J, nullptr);
-    dist.setConfiguration(model, data);
     for (int i = 0; i < nc; ++i) {
       const Candidate& c = cands[i];
-      dist.pairDistance(model, data, c.piece, *obstacles, c.obstacle, c.part, t, true, Chart::UV, pd);
-      d[i] = pd.distance;
-      dgrad.row(i) = pd.gradient.transpose();
+      dist.pairDistance(model, data, c.piece, *obstacles, c.obstacle, c.part, t, true, Chart::UV, cpd[i]);
+      d[i] = cpd[i].distance;
+      dtrusted[i] = cpd[i].trusted;
+      dgrad.row(i) = cpd[i].gradient.transpose();
     }
   }
 
@@ -404,6 +457,7 @@ struct Tracker::Impl {
     problem.ftol_rel = 1e-8;
     problem.ftol_abs = 1e-12;
     d.resize(nc);
+    dtrusted.resize(nc);
     dgrad.resize(nc, nx);
     cvals.resize(problem.m);
     cache_valid = false;
@@ -438,9 +492,11 @@ struct Tracker::Impl {
   }
 
   /// Candidate for pair i of `all` (computed at x_prev).
-  Candidate makeCandidate(const PairDistance& p, double start_d) const {
+  Candidate makeCandidate(int pair, double start_d) {
+    const PairDistance& p = all.pairs[pair];
     const double margin = obstacle_margin[p.obstacle];
-    Candidate c{p.piece, p.obstacle, p.part, margin + kMarginBuffer, false, margin};
+    Candidate c{p.piece, p.obstacle, p.part, pair, margin + kMarginBuffer, false, margin};
+    seedCandidateResult(cands.size(), p);
     if (start_d < margin + kMarginBuffer) {
       c.deficit = true;
       c.required = requiredForPair(start_d, margin) + 0.5 * kSoftTol;
@@ -455,7 +511,7 @@ struct Tracker::Impl {
     for (size_t i = 0; i < all.pairs.size(); ++i) {
       const PairDistance& p = all.pairs[i];
       if (start_distance[i] - obstacle_margin[p.obstacle] > opt.candidate_cutoff) continue;
-      cands.push_back(makeCandidate(p, start_distance[i]));
+      cands.push_back(makeCandidate(static_cast<int>(i), start_distance[i]));
       any_deficit = any_deficit || cands.back().deficit;
     }
   }
@@ -468,8 +524,45 @@ struct Tracker::Impl {
     std::vector<int> missing;  // indices into `all.pairs` of violated pairs that are not candidates
   };
 
+  /// Snapshot of the cover's end polygons (the cover must be at x_prev).
+  void snapshotStartPieces() {
+    const BodyCover& cv = dist.cover();
+    for (int i = 0; i < cv.numPieces(); ++i) {
+      const BodyPiece& b = cv.piece(i);
+      PieceSnapshot& s = start_pieces[i];
+      for (int e = 0; e < 2; ++e) s.c[e] = b.cs[e].c, s.e1[e] = b.cs[e].e1, s.e2[e] = b.cs[e].e2;
+      s.R = b.R;
+    }
+  }
+
+  /// Bound [m] on how far any point of each piece moved from x_prev to the configuration of the current cover.
+  /// A piece is the hull of its two end polygons, vertex j of polygon e at c_e + R (cos psi_j e1_e + sin psi_j e2_e).
+  /// Matching vertices move by at most |dc_e| + |dR| + R_0 sqrt(|de1_e|^2 + |de2_e|^2) (Cauchy-Schwarz on the
+  /// (cos, sin) pair), and every point of a hull is the same convex combination of its vertices, so the two hulls
+  /// are within that Hausdorff distance; a signed distance between convex sets changes by at most the Hausdorff
+  /// distance of one of them. The 1e-12 relative term covers the rounding of the vertices.
+  void computePieceMotion() {
+    const BodyCover& cv = dist.cover();
+    for (int i = 0; i < cv.numPieces(); ++i) {
+      const BodyPiece& b = cv.piece(i);
+      const PieceSnapshot& s = start_pieces[i];
+      double m = 0.0;
+      for (int e = 0; e < 2; ++e)
+        m = std::max(m, (b.cs[e].c - s.c[e]).norm() +
+                            s.R * std::sqrt((b.cs[e].e1 - s.e1[e]).squaredNorm() + (b.cs[e].e2 - s.e2[e]).squaredNorm()));
+      piece_motion[i] = m + std::abs(b.R - s.R) + 1e-12 * (1.0 + b.cs[0].c.norm() + b.cs[1].c.norm() + b.R);
+    }
+  }
+
   /// Independent post-check of a configuration: finite, bounds, limits, tip speed, stroke, and the clearance of
-  /// every pair recomputed (all pairs, broad phase included) against requiredForPair().
+  /// every pair against requiredForPair(). Clearance, pair by pair (all pairs, obstacles at t):
+  /// - a candidate whose distance the solver's last evaluation computed at exactly x: that value (the same query);
+  /// - a pair proved clear without a query: its start distance (a lower bound) minus the bound on how far its piece
+  ///   moved since x_prev is at least its obstacle's grown margin plus the candidate cutoff, so it is clear now and
+  ///   stays out of the next step's candidates; that lower bound is kept as its distance;
+  /// - every other pair: the exact narrow-phase query.
+  /// Within a step the obstacles are fixed at their pose at t (the start is evaluated there too), so only the body
+  /// moves between the start and x.
   Check postCheck(const std::vector<double>& x, const std::vector<double>& start_distance,
                   const std::vector<char>& start_untrusted) {
     Check ck;
@@ -490,8 +583,7 @@ struct Tracker::Impl {
         return ck;
       }
     Eigen::Map<const Eigen::VectorXd> xv(x.data(), nx);
-    forwardKinematicsUV(model, data, xv, false);
-    cache_valid = false;
+    placeBody(x.data(), false, false);
     const Eigen::Vector3d p = data.tip().p;
     if ((p - tip_prev).norm() > opt.max_tip_speed * opt.dt * (1.0 + 1e-6) + 1e-9) {
       ck.why = "tip speed limit violated";
@@ -504,20 +596,34 @@ struct Tracker::Impl {
         return ck;
       }
     }
-    dist.setConfiguration(model, data);
-    dist.allPairs(model, data, *obstacles, t, false, Chart::UV, all);
+    placeBody(x.data(), false, true);
+    computePieceMotion();
+    const bool at_cache = cache_valid && std::memcmp(x.data(), cache_x.data(), sizeof(double) * nx) == 0;
+    cand_of_pair.assign(all.pairs.size(), -1);
+    for (size_t c = 0; c < cands.size(); ++c) cand_of_pair[cands[c].pair] = static_cast<int>(c);
     bool clear = true;
     for (size_t i = 0; i < all.pairs.size(); ++i) {
-      const PairDistance& pr = all.pairs[i];
+      PairDistance& pr = all.pairs[i];
+      const int ci = cand_of_pair[i];
+      const double far = obstacle_margin[pr.obstacle] + opt.candidate_cutoff;
+      const double lower = start_distance[i] - piece_motion[pr.piece] - kBoundSlack;
+      if (ci >= 0 && at_cache) {
+        pr.distance = d[ci];
+        pr.trusted = dtrusted[ci];
+        pr.culled = false;
+      } else if (ci < 0 && lower >= far) {
+        pr.distance = lower;
+        pr.trusted = true;
+        pr.culled = true;  // a lower bound, not a narrow-phase result
+      } else {
+        dist.pairDistance(model, data, pr.piece, *obstacles, pr.obstacle, pr.part, t, false, Chart::UV, pr);
+      }
       if (pr.distance < ck.min_clearance) ck.min_clearance = pr.distance, ck.closest = pr.obstacle;
       const double required = requiredForPair(start_distance[i], obstacle_margin[pr.obstacle]);
       const bool ok = pr.distance >= required && (pr.trusted || start_untrusted[i]);
       if (!ok) {
         clear = false;
-        bool is_cand = false;
-        for (const Candidate& c : cands)
-          is_cand = is_cand || (c.piece == pr.piece && c.obstacle == pr.obstacle && c.part == pr.part);
-        if (!is_cand) ck.missing.push_back(static_cast<int>(i));
+        if (ci < 0) ck.missing.push_back(static_cast<int>(i));
       }
     }
     if (!clear) {
@@ -561,7 +667,7 @@ struct Tracker::Impl {
         r.message = bad;
       }
     }
-    forwardKinematicsUV(model, data, x_prev, false);
+    placeBody(x_prev.data(), false, false);
     tip_prev = data.tip().p;
     r.tip = tip_prev;
     if (r.status == TrackStatus::INVALID_INPUT) {
@@ -598,10 +704,10 @@ struct Tracker::Impl {
     obstacle_margin.resize(obs.size());
     for (size_t o = 0; o < obs.size(); ++o)
       obstacle_margin[o] = opt.safety_margin + obs[o].velocityAt(time).norm() * opt.dt;
-    if (!(reuse_valid && sameGeometry(obs, time, reuse_obstacles, reuse_time))) {
-      dist.setConfiguration(model, data);
+    placeBody(x_prev.data(), false, true);
+    if (!(reuse_valid && sameGeometry(obs, time, reuse_obstacles, reuse_time)))
       dist.allPairs(model, data, obs, time, false, Chart::UV, all);
-    }
+    snapshotStartPieces();
     reuse_valid = false;
     start_distance.resize(all.pairs.size());
     start_untrusted.resize(all.pairs.size());
@@ -684,7 +790,7 @@ struct Tracker::Impl {
         bool dup = false;
         for (const Candidate& c : cands) dup = dup || (c.piece == pr.piece && c.obstacle == pr.obstacle && c.part == pr.part);
         if (dup) continue;
-        cands.push_back(makeCandidate(pr, start_distance[i]));
+        cands.push_back(makeCandidate(i, start_distance[i]));
         any_deficit = any_deficit || cands.back().deficit;
       }
     }
@@ -692,8 +798,7 @@ struct Tracker::Impl {
 
     if (!accepted) {
       // Hold the previous configuration; report its clearance.
-      forwardKinematicsUV(model, data, x_prev, false);
-      dist.setConfiguration(model, data);
+      placeBody(x_prev.data(), false, true);
       dist.allPairs(model, data, obs, time, false, Chart::UV, all);
       r.status = TrackStatus::HOLD;
       r.message = "no acceptable solution (" + why + "): previous configuration kept";
@@ -709,7 +814,7 @@ struct Tracker::Impl {
     if (!sameGeometry(obs, time, reuse_obstacles, reuse_time)) reuse_obstacles = obs;
     reuse_time = time;
     Eigen::Map<const Eigen::VectorXd> xa(x_acc.data(), nx);
-    forwardKinematicsUV(model, data, xa, false);
+    placeBody(x_acc.data(), false, false);
     r.tip = data.tip().p;
     x_prev = xa;
     uvToThetaPhi(x_prev, q);
