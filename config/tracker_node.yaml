@@ -25,6 +25,6 @@ max_time: 0.002             # s, NLopt maxtime per step; must be < 1/rate (defau
 tendon_stroke: 0.0          # optional; m, |delta_l| bound per tendon, 0 disables it (default: 0)
 pieces_per_segment: 12      # optional; convex pieces covering each segment (default: 12: <= 1 mm over the tube)
 broad_phase_cutoff: 0.1     # optional; m, pairs farther apart than this are culled; must be > safety_margin (default: 0.1)
-candidate_cutoff: 0.03      # optional; m, pairs farther than this beyond their margin at the start of a step are left
-                            # out of the NLP (the post-check of all pairs adds any that is violated) (default: 0.03)
+candidate_cutoff: 0.015     # optional; m, pairs farther than this beyond their margin at the start of a step are left
+                            # out of the NLP (the post-check of all pairs adds any that is violated) (default: 0.015)
 max_resolves: 2             # optional; re-solves with added pairs after a post-check found one violated (default: 2)

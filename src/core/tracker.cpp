@@ -181,6 +181,7 @@ struct Tracker::Impl {
   std::vector<double> obstacle_margin;  // per obstacle: margin + |v| dt
   NlpProblem problem;
   int n_joint = 0, n_stroke = 0, n_region = 0;
+  std::vector<int> joint_rows;  // segments whose bending limit is an NLP constraint this step
 
   // Evaluation cache (shared by the objective and constraint callbacks at the same x).
   std::vector<double> cache_x;
@@ -371,7 +372,6 @@ struct Tracker::Impl {
   /// Constraint values (scaled) at the cached evaluation; Jacobian rows into grad if non-null.
   void constraintsFromCache(const double* x, double* c, double* grad) {
     const int nc = static_cast<int>(cands.size());
-    const int n = model.numSegments();
     Eigen::Map<const Eigen::VectorXd> xv(x, nx);
     if (grad) std::fill(grad, grad + static_cast<size_t>(problem.m) * nx, 0.0);
     int row = 0;
@@ -380,13 +380,14 @@ struct Tracker::Impl {
       if (grad)
         for (int j = 0; j < nx; ++j) grad[row * nx + j] = -dgrad(i, j) / kScale;
     }
-    for (int k = 0; k < n; ++k, ++row) {
+    for (int k : joint_rows) {
       const double u = x[2 * k], v = x[2 * k + 1], tm = model.segment(k).theta_max;
       c[row] = u * u + v * v - tm * tm;
       if (grad) {
         grad[row * nx + 2 * k] = 2 * u;
         grad[row * nx + 2 * k + 1] = 2 * v;
       }
+      ++row;
     }
     {
       const Eigen::Vector3d dp = tip - tip_prev;
@@ -435,11 +436,9 @@ struct Tracker::Impl {
   void buildProblem() {
     const int n = model.numSegments();
     const int nc = static_cast<int>(cands.size());
-    n_joint = n;
     n_stroke = opt.tendon_stroke > 0.0 ? 2 * tendons.numTendons() : 0;
     problem.n = nx;
     n_region = mode == Mode::Region ? 6 : 0;
-    problem.m = nc + n_joint + 1 + n_region + n_stroke;
     problem.lower.resize(nx);
     problem.upper.resize(nx);
     for (int k = 0; k < n; ++k)
@@ -449,6 +448,18 @@ struct Tracker::Impl {
         problem.lower[j] = std::max(x_prev[j] - opt.max_step, -tm);
         problem.upper[j] = std::min(x_prev[j] + opt.max_step, tm);
       }
+    // A bending limit u^2 + v^2 <= theta_max^2 that holds at every corner of the step box holds on all of it (the
+    // box is convex, the function convex and separable): it cannot be active, and is left out of the NLP (each row
+    // costs SLSQP's subproblem about as much as a clearance pair). The post-check still checks every limit.
+    joint_rows.clear();
+    for (int k = 0; k < n; ++k) {
+      const double lu = problem.lower[2 * k], hu = problem.upper[2 * k];
+      const double lv = problem.lower[2 * k + 1], hv = problem.upper[2 * k + 1];
+      const double tm = model.segment(k).theta_max;
+      if (std::max(lu * lu, hu * hu) + std::max(lv * lv, hv * hv) >= tm * tm * (1.0 - 1e-12)) joint_rows.push_back(k);
+    }
+    n_joint = static_cast<int>(joint_rows.size());
+    problem.m = nc + n_joint + 1 + n_region + n_stroke;
     problem.constraint_tol.assign(problem.m, 1e-9);
     problem.max_evaluations = opt.max_evaluations;
     problem.max_time = opt.max_time;

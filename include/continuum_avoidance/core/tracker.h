@@ -42,7 +42,7 @@ struct TrackerOptions {
   int max_evaluations = 100;        ///< NLopt maxeval per step
   double max_time = 0.002;          ///< [s] NLopt maxtime per step
   double tendon_stroke = 0.0;       ///< [m] |delta_l| bound per tendon; 0 disables the constraint
-  double candidate_cutoff = 0.03;   ///< [m] pairs farther than this (beyond the margin) at the start of a step are
+  double candidate_cutoff = 0.015;  ///< [m] pairs farther than this (beyond the margin) at the start of a step are
                                     ///< left out of the NLP; the post-check of all pairs adds any that is violated
   int max_resolves = 2;             ///< re-solves with added pairs after a post-check found a left-out pair violated
   bool finite_difference_gradients = false;  ///< forward-difference gradients (as the paper); for comparison only
