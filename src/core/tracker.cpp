@@ -8,6 +8,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "continuum_avoidance/core/piece_motion.h"
 #include "continuum_avoidance/core/tendon_map.h"
 
 namespace continuum_avoidance {
@@ -210,12 +211,7 @@ struct Tracker::Impl {
   std::vector<double> data_x;
   bool data_valid = false, data_derivatives = false, cover_valid = false;
 
-  /// The cover's end polygons at x_prev (the step's start), for the post-check's displacement bounds.
-  struct PieceSnapshot {
-    Eigen::Vector3d c[2], e1[2], e2[2];
-    double R;
-  };
-  std::vector<PieceSnapshot> start_pieces;
+  std::vector<BodyPiece> start_pieces;  // the cover's pieces at x_prev (the step's start), for the displacement bounds
   std::vector<double> piece_motion;  // [m] bound on how far any point of each piece moved from x_prev
   std::vector<int> cand_of_pair;     // candidate index of each pair of `all`, -1 if not a candidate
 
@@ -535,34 +531,17 @@ struct Tracker::Impl {
     std::vector<int> missing;  // indices into `all.pairs` of violated pairs that are not candidates
   };
 
-  /// Snapshot of the cover's end polygons (the cover must be at x_prev).
+  /// Snapshot of the cover's pieces (the cover must be at x_prev).
   void snapshotStartPieces() {
     const BodyCover& cv = dist.cover();
-    for (int i = 0; i < cv.numPieces(); ++i) {
-      const BodyPiece& b = cv.piece(i);
-      PieceSnapshot& s = start_pieces[i];
-      for (int e = 0; e < 2; ++e) s.c[e] = b.cs[e].c, s.e1[e] = b.cs[e].e1, s.e2[e] = b.cs[e].e2;
-      s.R = b.R;
-    }
+    for (int i = 0; i < cv.numPieces(); ++i) start_pieces[i] = cv.piece(i);
   }
 
-  /// Bound [m] on how far any point of each piece moved from x_prev to the configuration of the current cover.
-  /// A piece is the hull of its two end polygons, vertex j of polygon e at c_e + R (cos psi_j e1_e + sin psi_j e2_e).
-  /// Matching vertices move by at most |dc_e| + |dR| + R_0 sqrt(|de1_e|^2 + |de2_e|^2) (Cauchy-Schwarz on the
-  /// (cos, sin) pair), and every point of a hull is the same convex combination of its vertices, so the two hulls
-  /// are within that Hausdorff distance; a signed distance between convex sets changes by at most the Hausdorff
-  /// distance of one of them. The 1e-12 relative term covers the rounding of the vertices.
+  /// Bound [m] on how far any point of each piece moved from x_prev to the configuration of the current cover
+  /// (pieceDisplacementBound()).
   void computePieceMotion() {
     const BodyCover& cv = dist.cover();
-    for (int i = 0; i < cv.numPieces(); ++i) {
-      const BodyPiece& b = cv.piece(i);
-      const PieceSnapshot& s = start_pieces[i];
-      double m = 0.0;
-      for (int e = 0; e < 2; ++e)
-        m = std::max(m, (b.cs[e].c - s.c[e]).norm() +
-                            s.R * std::sqrt((b.cs[e].e1 - s.e1[e]).squaredNorm() + (b.cs[e].e2 - s.e2[e]).squaredNorm()));
-      piece_motion[i] = m + std::abs(b.R - s.R) + 1e-12 * (1.0 + b.cs[0].c.norm() + b.cs[1].c.norm() + b.R);
-    }
+    for (int i = 0; i < cv.numPieces(); ++i) piece_motion[i] = pieceDisplacementBound(start_pieces[i], cv.piece(i));
   }
 
   /// Independent post-check of a configuration: finite, bounds, limits, tip speed, stroke, and the clearance of
