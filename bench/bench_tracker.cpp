@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstring>
 #include <dirent.h>
+#include <ctime>
 #include <string>
 #include <vector>
 
@@ -19,6 +20,24 @@ struct Stats {
   double median, p99, max, evals, tracking_err_max, pairs;
   int steps, tracking;
 };
+
+/// Thread CPU time [us]: a step whose wall time is far above it was preempted (the machine is shared).
+double threadCpuUs() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e6 + ts.tv_nsec * 1e-3;
+}
+
+/// One run; cpu receives each step's thread CPU time [us] (from the previous step's end: the runner's own per-step
+/// work, a few us, is included).
+std::vector<RunRow> runTimed(const Scenario& sc, const TrackerOptions* o, std::vector<double>& cpu) {
+  double last = threadCpuUs();
+  return runScenario(sc, o, [&](const RunRow&) {
+    const double now = threadCpuUs();
+    cpu.push_back(now - last);
+    last = now;
+  });
+}
 
 Stats stats(const std::vector<RunRow>& rows) {
   std::vector<double> t;
@@ -57,28 +76,32 @@ int main(int argc, char** argv) {
   }
   std::sort(files.begin(), files.end());
   std::printf("Tracker per-step solve time [us], all steps of %d runs per scenario (analytic | forward differences)\n", repeat);
-  std::printf("%-26s %6s %6s | %8s %8s %8s %7s | %8s %8s %8s %7s | %7s | %9s %s\n", "scenario", "steps", "pairs",
-              "median", "p99", "max", "evals", "median", "p99", "max", "evals", "ratio", "err_trk", "TRACKING");
+  std::printf("%-26s %6s %6s | %8s %8s %8s %7s %8s | %8s %8s %8s %7s | %7s | %9s %s\n", "scenario", "steps", "pairs",
+              "median", "p99", "max", "evals", "cpu_max", "median", "p99", "max", "evals", "ratio", "err_trk", "TRACKING");
   for (const auto& f : files) {
     const Scenario sc = loadScenarioFile(dir + "/" + f);
     TrackerOptions fd = sc.tracker;
     fd.finite_difference_gradients = true;
     // Every step of every repeat goes into the distribution (no best-of selection).
     std::vector<RunRow> ra, rb;
+    std::vector<double> cpu_a, cpu_b;
     for (int r = 0; r < repeat; ++r) {
-      auto x = runScenario(sc);
+      auto x = runTimed(sc, nullptr, cpu_a);
       ra.insert(ra.end(), x.begin(), x.end());
-      auto y = runScenario(sc, &fd);
+      auto y = runTimed(sc, &fd, cpu_b);
       rb.insert(rb.end(), y.begin(), y.end());
     }
+    const double cpu_max = *std::max_element(cpu_a.begin(), cpu_a.end());
     Stats a = stats(ra), b = stats(rb);
     a.steps /= repeat;
     a.tracking /= repeat;
-    std::printf("%-26s %6d %6.1f | %8.1f %8.1f %8.1f %7.1f | %8.1f %8.1f %8.1f %7.1f | %6.1fx | %7.4f mm %d/%d\n",
-                sc.name.c_str(), a.steps, a.pairs, a.median, a.p99, a.max, a.evals, b.median, b.p99, b.max, b.evals,
-                b.median / a.median, a.tracking_err_max * 1e3, a.tracking, a.steps);
+    std::printf("%-26s %6d %6.1f | %8.1f %8.1f %8.1f %7.1f %8.1f | %8.1f %8.1f %8.1f %7.1f | %6.1fx | %6.2f um %d/%d\n",
+                sc.name.c_str(), a.steps, a.pairs, a.median, a.p99, a.max, a.evals, cpu_max, b.median, b.p99, b.max,
+                b.evals, b.median / a.median, a.tracking_err_max * 1e6, a.tracking, a.steps);
   }
   std::printf("targets: median <= 150 us, p99 <= 1000 us, max <= 3000 us; analytic >= 5x faster than finite "
               "differences (ratio of medians)\n");
+  std::printf("cpu_max: largest thread CPU time of an analytic step [us]; a max far above it is preemption, not work. "
+              "err_trk: largest tip error of a TRACKING step [um] (TRACKING means error <= tracking_tolerance)\n");
   return 0;
 }
