@@ -154,6 +154,7 @@ struct Tracker::Impl {
     int piece, obstacle, part;
     int pair;         ///< index of the pair in `all.pairs`
     double required;  ///< [m] distance the NLP requires of the pair
+    double accept;    ///< [m] distance the post-check requires (requiredForPair()); <= required
     bool deficit;     ///< starts inside its grown margin: pushed out by the objective
     double margin;    ///< [m] grown margin of its obstacle
   };
@@ -476,8 +477,11 @@ struct Tracker::Impl {
       evaluate(x, grad != nullptr);
       constraintsFromCache(x, c, grad);
       // Track the best feasible iterate (the solver's last word is not trusted blindly).
+      // Feasible in the post-check's sense: a deficit pair counts against what the post-check accepts of it.
       double viol = -HUGE_VAL;
-      for (int i = 0; i < problem.m; ++i) viol = std::max(viol, c[i]);
+      const int nc = static_cast<int>(cands.size());
+      for (int i = 0; i < nc; ++i) viol = std::max(viol, (cands[i].accept + 0.5 * kSoftTol - d[i]) / kScale);
+      for (int i = nc; i < problem.m; ++i) viol = std::max(viol, c[i]);
       bool in_bounds = true;
       for (int j = 0; j < nx; ++j) in_bounds = in_bounds && x[j] >= problem.lower[j] && x[j] <= problem.upper[j];
       if (viol <= 0.0 && in_bounds) {
@@ -502,11 +506,17 @@ struct Tracker::Impl {
   Candidate makeCandidate(int pair, double start_d) {
     const PairDistance& p = all.pairs[pair];
     const double margin = obstacle_margin[p.obstacle];
-    Candidate c{p.piece, p.obstacle, p.part, pair, margin + kMarginBuffer, false, margin};
+    Candidate c{p.piece, p.obstacle, p.part, pair, margin + kMarginBuffer, margin, false, margin};
     seedCandidateResult(cands.size(), p);
     if (start_d < margin + kMarginBuffer) {
       c.deficit = true;
-      c.required = requiredForPair(start_d, margin) + 0.5 * kSoftTol;
+      c.accept = requiredForPair(start_d, margin);
+      // Between the safety margin and the grown margin (an obstacle moved toward the body), the NLP still asks for
+      // the grown margin as a hard constraint (from an infeasible start; SLSQP's subproblem handles that), so that
+      // the obstacle's motion during the next period cannot bring it inside the safety margin; the post-check
+      // accepts, and the best-iterate fallback keeps, anything not worse than the start. In a recovery (start
+      // inside the safety margin) the NLP only asks for no pair to get worse.
+      c.required = start_d >= opt.safety_margin ? margin + kMarginBuffer : c.accept + 0.5 * kSoftTol;
     }
     return c;
   }
