@@ -77,6 +77,7 @@ std::vector<Case> makeCases(int s, bool overlapping, int k, int m) {
   DistanceOptions o;
   o.pieces_per_segment = k;
   o.polygon_sides = m;
+  o.warm_start = false;  // every query cold (as FCL's): the 64 cases are queried over and over
   for (int i = 0; i < 64; ++i) {
     Case c;
     c.ev = std::make_shared<DistanceEvaluator>(model(), o);

@@ -86,15 +86,29 @@ inline double fastAtan2(double y, double x) {
 
 int PieceShape::support(const Eigen::Vector3d& d, Eigen::Vector3d& out) const {
   const BodyPiece& p = *piece;
+  double x[2], y[2], base[2], hi[2], lo[2];
+  for (int a = 0; a < 2; ++a) {
+    const CrossSection& cs = p.cs[a];
+    x[a] = d.dot(cs.e1), y[a] = d.dot(cs.e2), base[a] = d.dot(cs.c);
+    // Polygon a's best vertex value lies in [base + R rho cos(pi/m), base + R rho] (rho = |(x, y)|: its vertex
+    // directions are at most pi/m from any direction in the plane).
+    const double rr = p.R * std::sqrt(x[a] * x[a] + y[a] * y[a]);
+    hi[a] = base[a] + rr;
+    lo[a] = base[a] + rr * cos_pi_m;
+  }
+  // Only a polygon that can win is searched (exact: the other one's best is below this one's worst). The margin
+  // keeps the comparison sound against the rounding of the bounds; NaN searches both.
+  const double eps = 1e-14 * (std::abs(hi[0]) + std::abs(hi[1]) + std::abs(lo[0]) + std::abs(lo[1]));
+  const bool only0 = lo[0] > hi[1] + eps, only1 = lo[1] > hi[0] + eps;
   int best_id = 0;
   double best = -std::numeric_limits<double>::infinity();
   for (int a = 0; a < 2; ++a) {
-    const CrossSection& cs = p.cs[a];
-    const double x = d.dot(cs.e1), y = d.dot(cs.e2);
+    if ((a == 0 && only1) || (a == 1 && only0)) continue;
+    const double xa = x[a], ya = y[a];
     int j = hint[a];
     if (j < 0 || j >= m) {
       // First call: the regular polygon's best vertex is the one nearest in angle to (x, y).
-      double jf = std::floor(fastAtan2(y, x) * (m / (2.0 * M_PI)) + 0.5);  // in [-m/2, m/2]
+      double jf = std::floor(fastAtan2(ya, xa) * (m / (2.0 * M_PI)) + 0.5);  // in [-m/2, m/2]
       if (!(jf >= -m && jf <= m)) jf = 0.0;  // non-finite direction: any vertex, never out of range
       j = static_cast<int>(jf);
       if (j < 0) j += m;
@@ -102,22 +116,22 @@ int PieceShape::support(const Eigen::Vector3d& d, Eigen::Vector3d& out) const {
     }
     // Hill-climb to the best vertex: x cos(psi_j) + y sin(psi_j) = |(x, y)| cos(psi_j - angle) is unimodal on the
     // cycle, so the local maximum is the global one (at most m / 2 steps; NaN compares false and stops at once).
-    double bv = cos_psi[j] * x + sin_psi[j] * y;
+    double bv = cos_psi[j] * xa + sin_psi[j] * ya;
     int dir = 0;
     {
       const int jp = j + 1 == m ? 0 : j + 1, jm = j == 0 ? m - 1 : j - 1;
-      const double vp = cos_psi[jp] * x + sin_psi[jp] * y, vm = cos_psi[jm] * x + sin_psi[jm] * y;
+      const double vp = cos_psi[jp] * xa + sin_psi[jp] * ya, vm = cos_psi[jm] * xa + sin_psi[jm] * ya;
       if (vp > bv && vp >= vm) bv = vp, j = jp, dir = 1;
       else if (vm > bv) bv = vm, j = jm, dir = -1;
     }
     for (int steps = 0; dir != 0 && steps < m; ++steps) {
       const int jn = dir > 0 ? (j + 1 == m ? 0 : j + 1) : (j == 0 ? m - 1 : j - 1);
-      const double vn = cos_psi[jn] * x + sin_psi[jn] * y;
+      const double vn = cos_psi[jn] * xa + sin_psi[jn] * ya;
       if (!(vn > bv)) break;
       bv = vn, j = jn;
     }
     hint[a] = j;
-    const double v = d.dot(cs.c) + p.R * bv;
+    const double v = base[a] + p.R * bv;
     if (v > best) best = v, best_id = a * m + j;
   }
   const int a = best_id >= m ? 1 : 0, j = best_id - a * m;
@@ -144,6 +158,7 @@ BodyCover::BodyCover(const RobotModel& model, int k, int m) : k_(k), m_(m) {
       p.f0 = static_cast<double>(i) / k;
       p.f1 = i + 1 == k ? 1.0 : static_cast<double>(i + 1) / k;
     }
+  cos_pi_m_ = std::cos(M_PI / m);
   cos_.resize(m);
   sin_.resize(m);
   for (int j = 0; j < m; ++j) {

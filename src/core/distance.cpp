@@ -60,6 +60,35 @@ struct DistanceEvaluator::Impl {
   mutable std::vector<double> obstacle_radius;
   mutable std::vector<Eigen::Vector3d> obstacle_velocity;
 
+  /// Per-pair warm start: GJK search directions of the pair's last final simplex (n = 0: none); `capsule`: of
+  /// the broad phase's capsule bound (the pair was culled by it), not of the piece itself.
+  struct Warm {
+    int n = 0;
+    bool capsule = false;
+    Eigen::Vector3d dir[3];
+  };
+  mutable std::vector<Warm> warm;        // (obstacle part slot) * pieces + piece
+  mutable std::vector<int> part_offset;  // per obstacle: its first part slot
+  mutable const Obstacle* warm_key = nullptr;  // the obstacle list the entries belong to
+  mutable size_t warm_obstacles = 0, warm_parts = 0;
+
+  /// The warm-start entry of a pair; the table is cleared (and sized: allocation only when the layout changes)
+  /// when `obstacles` is not the list (same vector, same numbers of obstacles and parts) the entries were made for.
+  Warm& warmEntry(const std::vector<Obstacle>& obstacles, int piece, int obstacle, int part) const {
+    size_t parts = 0;
+    for (const auto& o : obstacles) parts += o.parts.size();
+    if (warm_key != obstacles.data() || warm_obstacles != obstacles.size() || warm_parts != parts) {
+      part_offset.resize(obstacles.size());
+      int off = 0;
+      for (size_t o = 0; o < obstacles.size(); ++o) part_offset[o] = off, off += static_cast<int>(obstacles[o].parts.size());
+      warm.assign(parts * static_cast<size_t>(cover.numPieces()), Warm());
+      warm_key = obstacles.data();
+      warm_obstacles = obstacles.size();
+      warm_parts = parts;
+    }
+    return warm[static_cast<size_t>(part_offset[obstacle] + part) * cover.numPieces() + piece];
+  }
+
   /// Derivatives of the cross-section frame at arc fraction (index + end) / k of the piece's segment. Computed once
   /// per configuration for all k + 1 fractions of a segment by the recurrence the cover is built with:
   /// T_{i+1} = T_i S (S the constant sub-arc transform), so in the world D_{i+1} = D_i + W_i x (R_i s) + R_i ds and
@@ -156,6 +185,10 @@ void DistanceEvaluator::setConfiguration(const RobotModel& model, const Kinemati
   }
 }
 
+void DistanceEvaluator::clearWarmStart() {
+  for (auto& w : impl_->warm) w.n = 0;
+}
+
 void DistanceEvaluator::pieceBoundingSphere(int piece, Eigen::Vector3d& center, double& radius) const {
   const BodyPiece& p = impl_->cover.piece(piece);
   center = p.sphere_c;
@@ -214,27 +247,32 @@ void DistanceEvaluator::pairDistance(const RobotModel& model, KinematicsData& da
   const ConvexPart& cp = ob.parts[part];
   PartShape B;
   B.set(cp, ob.poseAt(t) * cp.pose);
-  if (cp.type == ShapeType::Cylinder) {
+  const double no_stop = std::numeric_limits<double>::infinity();
+  const Impl::Warm* we = options_.warm_start ? &impl_->warmEntry(obstacles, piece, obstacle, part) : nullptr;
+  const bool have_warm = we && we->n > 0 && !we->capsule;
+  if (cp.type == ShapeType::Cylinder && !have_warm) {
     // A cylinder's curved rim makes GJK from the centres take ~10 iterations. A better first direction (used only
     // without a warm start): between the closest points of the piece's chord and the cylinder's axis segment.
     const BodyPiece& bp = impl_->cover.piece(piece);
     const Eigen::Vector3d ax = B.cylinder.R.col(2) * B.cylinder.half_height;
     const Eigen::Vector3d dir = segmentSegmentDirection(bp.cs[0].c, bp.cs[1].c, B.cylinder.p - ax, B.cylinder.p + ax);
     if (dir.squaredNorm() > 1e-24) {
-      narrow(model, data, piece, B, ob.velocityAt(t), obstacle, part, gradient, chart, &dir, out);
+      narrow(model, data, piece, B, ob.velocityAt(t), obstacle, part, gradient, chart, &dir, no_stop, obstacles, out);
       return;
     }
   }
-  narrow(model, data, piece, B, ob.velocityAt(t), obstacle, part, gradient, chart, nullptr, out);
+  narrow(model, data, piece, B, ob.velocityAt(t), obstacle, part, gradient, chart, nullptr, no_stop, obstacles, out);
 }
 
 void DistanceEvaluator::narrow(const RobotModel& model, KinematicsData& data, int piece, const PartShape& B,
                                const Eigen::Vector3d& velocity, int obstacle, int part, bool gradient, Chart chart,
-                               const Eigen::Vector3d* hint, PairDistance& out) const {
-  // Warm start: if `out` holds this same pair's previous narrow-phase result, start GJK from its normal; else from
-  // the hint (the normal of the piece's capsule bound), else from the centres.
-  const bool warm = out.piece == piece && out.obstacle == obstacle && out.part == part && !out.culled &&
-                    out.trusted && out.distance > 0.0;
+                               const Eigen::Vector3d* hint, double stop_above, const std::vector<Obstacle>& obstacles,
+                               PairDistance& out) const {
+  // Warm start: the pair's cached final simplex; else, if `out` holds this same pair's previous narrow-phase
+  // result, its normal; else the hint (the normal of the piece's capsule bound), else the centres.
+  Impl::Warm* wm = options_.warm_start ? &impl_->warmEntry(obstacles, piece, obstacle, part) : nullptr;
+  const bool warm = options_.warm_start && out.piece == piece && out.obstacle == obstacle && out.part == part &&
+                    !out.culled && out.trusted && out.distance > 0.0;
   const Eigen::Vector3d warm_dir = warm ? out.normal : hint ? *hint : Eigen::Vector3d::Zero();
   out.piece = piece;
   out.obstacle = obstacle;
@@ -242,14 +280,29 @@ void DistanceEvaluator::narrow(const RobotModel& model, KinematicsData& data, in
   out.culled = false;
   if (gradient && out.gradient.size() != model.numJoints()) out.gradient.resize(model.numJoints());
   const PieceShape A = impl_->cover.shape(piece);
-  const gjk::SignedResult r =
-      gjk::signedDistance(A, 0.0, B, B.radius, impl_->gopt, warm || hint ? &warm_dir : nullptr);
+  gjk::Options opt = impl_->gopt;
+  opt.stop_above = stop_above;
+  const bool simplex = wm && wm->n > 0 && !wm->capsule;
+  const gjk::SignedResult r = gjk::signedDistance(A, 0.0, B, B.radius, opt, warm || hint ? &warm_dir : nullptr,
+                                                  simplex ? wm->dir : nullptr, simplex ? wm->n : 0);
+  if (wm) {
+    wm->capsule = false;
+    wm->n = std::min(r.warm_size, 3);
+    for (int i = 0; i < wm->n; ++i) wm->dir[i] = r.warm[i];
+  }
   out.segment = A.piece->segment;
   out.trusted = r.trusted;
   out.distance = r.distance;
   out.point_on_body = r.point_a;
   out.point_on_obstacle = r.point_b;
   out.normal = r.normal;
+  if (r.bounded && r.trusted) {
+    // Only a lower bound beyond the cut-off was needed (allPairs): reported like a broad-phase cull.
+    out.culled = true;
+    if (gradient) out.gradient.setZero();
+    out.ddt = gradient ? r.normal.dot(velocity) : 0.0;
+    return;
+  }
   if (gradient) {
     impl_->gradient(model, data, piece, r, chart, out.gradient);
     out.ddt = r.normal.dot(velocity);
@@ -317,18 +370,30 @@ void DistanceEvaluator::allPairs(const RobotModel& model, KinematicsData& data, 
         // Sharper bound for the pairs left: the piece's capsule (chord + R, which contains it) against the part
         // itself, by GJK on the cores (a segment against the part's core: cheap supports). GJK's value is a lower
         // bound of the core distance even before convergence, so this stays a lower bound of the pair's distance.
+        // It stops as soon as it proves the cull. A pair with a warm start skips it: its own GJK, stopped at the
+        // cut-off too, then starts next to the answer and proves the cull (or finds the distance) at least as fast.
         gjk::Result cap;
         bool have_cap = false;
-        if (gap <= cutoff) {
-          shape.set(cp, W * cp.pose);
+        // A pair culled by it last time warm-starts it from its final simplex (usually proving the cull at once).
+        Impl::Warm* wm = gap <= cutoff && options_.warm_start ? &impl_->warmEntry(obstacles, pi, oi, k) : nullptr;
+        if (gap <= cutoff) shape.set(cp, W * cp.pose);
+        if (gap <= cutoff && !(wm && wm->n > 0 && !wm->capsule)) {
           const gjk::SegmentShape chord{piece.cs[0].c, piece.cs[1].c};
-          cap = gjk::distance(chord, shape, shape.center() - piece.sphere_c, impl_->bound_opt);
+          gjk::Options bo = impl_->bound_opt;
+          bo.stop_above = cutoff + piece.R + shape.radius;
+          const bool cw = wm && wm->n > 0;
+          cap = gjk::distance(chord, shape, shape.center() - piece.sphere_c, bo, cw ? wm->dir : nullptr, cw ? wm->n : 0);
           if (cap.status != gjk::Status::Overlapping && cap.point_a.allFinite() && cap.point_b.allFinite()) {
             have_cap = true;
             gap = std::max(gap, cap.distance - piece.R - shape.radius);
           }
         }
         if (gap > cutoff && have_cap) {
+          if (wm) {
+            wm->capsule = true;
+            wm->n = std::min(cap.size, 3);
+            for (int i = 0; i < wm->n; ++i) wm->dir[i] = cap.dirs[i];
+          }
           pd.piece = pi;
           pd.segment = piece.segment;
           pd.obstacle = oi;
@@ -363,7 +428,8 @@ void DistanceEvaluator::allPairs(const RobotModel& model, KinematicsData& data, 
           }
           pd.ddt = gradients ? u.dot(vel[oi]) : 0.0;
         } else {
-          narrow(model, data, pi, shape, vel[oi], oi, k, gradients, chart, have_cap ? &cap.normal : nullptr, pd);
+          narrow(model, data, pi, shape, vel[oi], oi, k, gradients, chart, have_cap ? &cap.normal : nullptr,
+                 cutoff + shape.radius, obstacles, pd);
         }
         if (pd.distance < out.min_distance) {
           out.min_distance = pd.distance;

@@ -93,6 +93,7 @@ struct PieceShape {
   const double* cos_psi = nullptr;  ///< m unit-polygon vertex directions
   const double* sin_psi = nullptr;
   int m = 0;
+  double cos_pi_m = 1.0;  ///< cos(pi / m): a polygon's best vertex value is within this factor of its disk's
   /// \brief Last support vertex of each polygon (-1: none yet). A query's successive directions are close, so
   /// support() hill-climbs from there (exact: the vertex value on a regular polygon is unimodal around it) instead
   /// of locating the vertex by angle. Per-query state: take a fresh PieceShape (BodyCover::shape()) per query.
@@ -115,7 +116,7 @@ class BodyCover {
   /// \brief Rebuilds every piece for the configuration in `data` (after forwardKinematics*()).
   void update(const RobotModel& model, const KinematicsData& data);
   const BodyPiece& piece(int i) const { return pieces_[i]; }
-  PieceShape shape(int i) const { return PieceShape{&pieces_[i], cos_.data(), sin_.data(), m_}; }
+  PieceShape shape(int i) const { return PieceShape{&pieces_[i], cos_.data(), sin_.data(), m_, cos_pi_m_}; }
   /// \brief Unit polygon vertex direction j in the cross-section frame.
   double cosPsi(int j) const { return cos_[j]; }
   double sinPsi(int j) const { return sin_[j]; }
@@ -124,6 +125,7 @@ class BodyCover {
   int k_, m_;
   std::vector<BodyPiece> pieces_;
   std::vector<double> cos_, sin_;
+  double cos_pi_m_ = 1.0;
 };
 
 }  // namespace continuum_avoidance

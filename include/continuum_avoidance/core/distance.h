@@ -35,6 +35,12 @@ struct DistanceOptions {
                                    ///< this are culled (default: the tracker's own cull distance at its defaults)
   int max_iterations = 64;         ///< GJK iteration cap
   double tolerance = 1e-9;         ///< [m] GJK convergence tolerance on the distance
+  /// Per-pair warm start across queries: the evaluator keeps, for every (piece, obstacle, part), the search
+  /// directions of GJK's last final simplex and rebuilds the next query's first simplex from fresh support points
+  /// along them (consecutive queries of a tracker are close, so GJK then converges in about one iteration). A
+  /// speed hint only: results are the same as cold starts up to GJK's tolerance. Off: every query starts cold (from
+  /// the centres, or the capsule bound's normal), independent of history (benchmarks against other libraries).
+  bool warm_start = true;
 };
 
 /// \brief Checks the options ("key: problem" per problem; empty if valid).
@@ -82,19 +88,24 @@ class DistanceEvaluator {
   /// \brief The body cover of the current configuration (pieces, polygons).
   const BodyCover& cover() const;
 
+  /// \brief Forgets every pair's warm start (DistanceOptions::warm_start): the next queries start cold. Also done
+  /// automatically when the obstacle list given changes (another vector, or another number of obstacles or parts).
+  void clearWarmStart();
+
   /// \brief Bounding sphere (world) of piece i for the current configuration.
   void pieceBoundingSphere(int piece, Eigen::Vector3d& center, double& radius) const;
 
   /// \brief Exact narrow-phase signed distance of one pair at time t [s] (no culling). With `gradient`, also fills
   /// out.gradient (d/dq in `chart`) and out.ddt. `data` must be the KinematicsData given to setConfiguration().
-  /// If `out` still holds the same pair's previous (separated) result, its normal warm-starts GJK: keep one
-  /// PairDistance per pair across evaluations for the fastest queries (the result depends on it only within the
-  /// GJK tolerance).
+  /// With options().warm_start, GJK starts from the pair's cached final simplex (see DistanceOptions::warm_start),
+  /// or, if there is none, from `out`'s normal when `out` still holds the same pair's previous (separated) result
+  /// (the result depends on either only within the GJK tolerance).
   void pairDistance(const RobotModel& model, KinematicsData& data, int piece, const std::vector<Obstacle>& obstacles,
                     int obstacle, int part, double t, bool gradient, Chart chart, PairDistance& out) const;
 
   /// \brief Every pair, with the broad phase: pairs whose bounding-sphere gap exceeds broad_phase_cutoff are culled
-  /// (distance = that gap, a lower bound). Fills `out`.
+  /// (distance = that gap, a lower bound), and so are pairs whose GJK lower bound exceeds it (GJK stops there:
+  /// distance = that bound; gradient zero). Every pair with distance <= broad_phase_cutoff is exact. Fills `out`.
   void allPairs(const RobotModel& model, KinematicsData& data, const std::vector<Obstacle>& obstacles, double t,
                 bool gradients, Chart chart, DistanceResult& out) const;
 
@@ -102,7 +113,8 @@ class DistanceEvaluator {
   /// Narrow phase of one pair against the placed part B; `hint` (optional) is a first GJK direction.
   void narrow(const RobotModel& model, KinematicsData& data, int piece, const PartShape& B,
               const Eigen::Vector3d& velocity, int obstacle, int part, bool gradient, Chart chart,
-              const Eigen::Vector3d* hint, PairDistance& out) const;
+              const Eigen::Vector3d* hint, double stop_above, const std::vector<Obstacle>& obstacles,
+              PairDistance& out) const;
   struct Impl;
   DistanceOptions options_;
   std::shared_ptr<Impl> impl_;

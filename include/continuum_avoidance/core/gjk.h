@@ -36,6 +36,10 @@ struct Options {
   double tolerance = 1e-9;   ///< [m] stop when |v| - lower bound <= tolerance (or <= 1e-12 |v|)
   double touch = 1e-10;      ///< [m] |v| below this: the sets are treated as touching/overlapping (penetration path)
   double epa_tolerance = 1e-6;  ///< [m] accuracy of the penetration depth (epa(): an upper bound within this)
+  /// [m] stop as soon as GJK's lower bound of the (core) distance exceeds this: for callers that only need a lower
+  /// bound beyond a cut-off. The result is then Separated with `bounded` set (distance: that lower bound, not the
+  /// converged distance). Infinite (the default): never.
+  double stop_above = std::numeric_limits<double>::infinity();
 };
 
 /// \brief Outcome of gjk::distance().
@@ -62,6 +66,11 @@ struct Result {
   int size = 0;            ///< number of simplex vertices the witnesses are made of
   int id_a[4] = {0, 0, 0, 0};  ///< support ids (of A) of those vertices
   double lambda[4] = {0, 0, 0, 0};  ///< their barycentric weights (sum 1): point_a = sum lambda_i a_i
+  bool bounded = false;    ///< Separated early: the lower bound exceeded Options::stop_above (distance > it)
+  /// Separated: the search direction (from A toward B) each of the `size` witness vertices was found in (a
+  /// support point of A along it, of B against it). Passed back as `warm` to the next query of the same, slightly
+  /// moved pair, they rebuild the final simplex from fresh support points.
+  Eigen::Vector3d dirs[4];
   bool enclosing = false;  ///< Overlapping with a non-degenerate tetrahedron of B - A points containing the origin
   int simplex_size = 0;    ///< Overlapping: number of B - A points in `tetra` (4 if `enclosing`)
   Eigen::Vector3d tetra[4];  ///< Overlapping: the final simplex (w = b - a), the start of epa()
@@ -71,6 +80,7 @@ namespace detail {
 
 struct Vertex {
   Eigen::Vector3d w, a, b;  // w = b - a
+  Eigen::Vector3d d;        // search direction: a = A.support(d), b = B.support(-d)
   int ia;
 };
 
@@ -186,25 +196,53 @@ inline bool closestTetrahedron(const Vertex* V, const int* s, Sub& out) {
 
 /// \brief GJK distance between convex shapes A and B. `dir0` is a first search direction from A toward B (e.g.
 /// center_b - center_a; any non-zero vector works).
+///
+/// Warm start: `warm` (optional, `n_warm` <= 3 directions from A toward B, e.g. a previous Result::dirs of the same
+/// pair) replaces `dir0`: the first simplex is made of the support points of B - A along those directions (fresh
+/// support points of the current shapes, so GJK's invariants hold whatever the directions are), and each of them
+/// also gives a lower bound (d . w / |d|). The result is the same as a cold start's up to the tolerance; only the
+/// iteration count changes.
 template <class ShapeA, class ShapeB>
-Result distance(const ShapeA& A, const ShapeB& B, const Eigen::Vector3d& dir0, const Options& opt) {
+Result distance(const ShapeA& A, const ShapeB& B, const Eigen::Vector3d& dir0, const Options& opt,
+                const Eigen::Vector3d* warm = nullptr, int n_warm = 0) {
   using detail::Sub;
   using detail::Vertex;
   Result res;
   Vertex V[4];  // vertex store; `cur` says which slots form the current simplex
   Sub cur;
-  Eigen::Vector3d d = dir0;
-  if (!(d.squaredNorm() > 0.0) || !d.allFinite()) d = Eigen::Vector3d::UnitX();
-  V[0].ia = A.support(d, V[0].a);
-  B.support(-d, V[0].b);
-  V[0].w = V[0].b - V[0].a;
-  cur.n = 1, cur.idx[0] = 0, cur.lambda[0] = 1.0;
-  Eigen::Vector3d v = V[0].w;
-  double vv = v.squaredNorm();
   double lower = 0.0;
-  bool converged = false, overlap = false;
+  int n0 = 0;
+  for (int i = 0; warm && i < std::min(n_warm, 3); ++i) {
+    const double dd = warm[i].squaredNorm();
+    if (!(dd > 0.0) || !warm[i].allFinite()) continue;
+    Vertex& x = V[n0++];
+    x.d = warm[i];
+    x.ia = A.support(x.d, x.a);
+    B.support(-x.d, x.b);
+    x.w = x.b - x.a;
+    lower = std::max(lower, x.d.dot(x.w) / std::sqrt(dd));
+  }
+  if (n0 == 0) {
+    Eigen::Vector3d d = dir0;
+    if (!(d.squaredNorm() > 0.0) || !d.allFinite()) d = Eigen::Vector3d::UnitX();
+    V[0].d = d;
+    V[0].ia = A.support(d, V[0].a);
+    B.support(-d, V[0].b);
+    V[0].w = V[0].b - V[0].a;
+    n0 = 1;
+  }
+  if (n0 == 1) cur.n = 1, cur.idx[0] = 0, cur.lambda[0] = 1.0;
+  else if (n0 == 2) detail::closestSegment(V, 0, 1, cur);
+  else detail::closestTriangle(V, 0, 1, 2, cur);
+  Eigen::Vector3d v = detail::pointOf(V, cur);
+  double vv = v.squaredNorm();
+  bool converged = false, overlap = false, bounded = lower > opt.stop_above && lower > 0.0;
+  if (n0 > 1 && vv > opt.touch * opt.touch) {
+    const double vn = std::sqrt(vv);
+    if (vn - lower <= opt.tolerance || vn - lower <= 1e-12 * vn) converged = true;
+  }
   int it = 0;
-  for (; it < opt.max_iterations; ++it) {
+  for (; it < opt.max_iterations && !bounded && !converged; ++it) {
     if (!(vv > opt.touch * opt.touch)) {
       overlap = true;
       break;
@@ -218,12 +256,17 @@ Result distance(const ShapeA& A, const ShapeB& B, const Eigen::Vector3d& dir0, c
       if (!used) break;
     }
     Vertex& w = V[slot];
+    w.d = v;
     w.ia = A.support(v, w.a);
     B.support(-v, w.b);
     w.w = w.b - w.a;
     lower = std::max(lower, v.dot(w.w) / vn);
     if (vn - lower <= opt.tolerance || vn - lower <= 1e-12 * vn) {
       converged = true;
+      break;
+    }
+    if (lower > opt.stop_above && lower > 0.0) {
+      bounded = true;
       break;
     }
     bool duplicate = false;
@@ -261,6 +304,7 @@ Result distance(const ShapeA& A, const ShapeB& B, const Eigen::Vector3d& dir0, c
     res.point_b += cur.lambda[i] * x.b;
     res.id_a[i] = x.ia;
     res.lambda[i] = cur.lambda[i];
+    res.dirs[i] = x.d;
   }
   if (overlap) {
     res.simplex_size = cur.n;
@@ -274,7 +318,8 @@ Result distance(const ShapeA& A, const ShapeB& B, const Eigen::Vector3d& dir0, c
   res.upper = std::sqrt(vv);
   res.normal = v / res.upper;
   res.distance = std::min(std::max(lower, 0.0), res.upper);
-  res.status = converged || res.upper - res.distance <= 1e-6 ? Status::Separated : Status::NotConverged;
+  res.bounded = bounded && !converged;
+  res.status = converged || bounded || res.upper - res.distance <= 1e-6 ? Status::Separated : Status::NotConverged;
   return res;
 }
 
@@ -518,20 +563,28 @@ struct SignedResult {
   int size = 0;            ///< support points of A the witness on A's core is a convex combination of
   int id_a[4] = {0, 0, 0, 0};
   double lambda[4] = {0, 0, 0, 0};
+  bool bounded = false;    ///< separated, stopped once the distance exceeded the cut-off (see Options::stop_above)
+  int warm_size = 0;       ///< separated: number of GJK search directions in `warm` (0 otherwise)
+  Eigen::Vector3d warm[4];  ///< separated: Result::dirs, a warm start for the next query of the pair
 };
 
 /// \brief Signed distance between A (+ radius ra) and B (+ radius rb): GJK on the cores, the radii subtracted
 /// (exact: the signed distance of a shape swept by a ball is the core's minus the radius); overlapping cores go to
 /// libccd's EPA, then MPR. Every output is finite for finite inputs; an untrusted result has distance <= 0.
-/// `warm_direction` (optional) is a first search direction from A toward B, e.g. the pair's previous normal.
+/// `warm_direction` (optional) is a first search direction from A toward B, e.g. the pair's previous normal;
+/// `warm_simplex` (optional, `n_warm` directions, e.g. a previous SignedResult::warm of the pair) takes precedence
+/// (see distance()). Neither changes the result beyond GJK's tolerance. `opt.stop_above` applies to the cores
+/// (subtract nothing: compare it with the core distance, i.e. the cut-off plus the radii).
 template <class ShapeA, class ShapeB>
 SignedResult signedDistance(const ShapeA& A, double ra, const ShapeB& B, double rb, const Options& opt,
-                            const Eigen::Vector3d* warm_direction = nullptr) {
+                            const Eigen::Vector3d* warm_direction = nullptr,
+                            const Eigen::Vector3d* warm_simplex = nullptr, int n_warm = 0) {
   SignedResult out;
   const Eigen::Vector3d ca = A.center(), cb = B.center();
   // A previous normal of the same pair (from A toward B) is a good first direction: GJK then starts next to the
   // closest points and converges in one or two iterations.
-  const Result g = distance(A, B, warm_direction && warm_direction->allFinite() ? *warm_direction : Eigen::Vector3d(cb - ca), opt);
+  const Result g = distance(A, B, warm_direction && warm_direction->allFinite() ? *warm_direction : Eigen::Vector3d(cb - ca), opt,
+                            warm_simplex, n_warm);
   if (!ca.allFinite() || !cb.allFinite() || !g.point_a.allFinite() || !g.point_b.allFinite()) {
     // Non-finite shape data: never handed to libccd (its EPA does not terminate on NaN); reported as a contact.
     out.trusted = false;
@@ -549,6 +602,9 @@ SignedResult signedDistance(const ShapeA& A, double ra, const ShapeB& B, double 
     out.point_b = g.point_b - rb * g.normal;
     out.size = g.size;
     for (int i = 0; i < 4; ++i) out.id_a[i] = g.id_a[i], out.lambda[i] = g.lambda[i];
+    out.bounded = g.bounded;
+    out.warm_size = g.size;
+    for (int i = 0; i < g.size; ++i) out.warm[i] = g.dirs[i];
     if (g.status == Status::NotConverged) {
       out.trusted = false;
       out.distance = std::min(out.distance, 0.0);
@@ -561,7 +617,9 @@ SignedResult signedDistance(const ShapeA& A, double ra, const ShapeB& B, double 
     // EPA starts from GJK's enclosing tetrahedron. That one depends on the first direction, so a warm-started
     // query re-runs GJK from the centres: the penetration depth is then a function of the pair alone (identical
     // for every caller), not of its history.
-    const Result g0 = warm_direction ? distance(A, B, Eigen::Vector3d(cb - ca), opt) : g;
+    Options cold = opt;
+    cold.stop_above = std::numeric_limits<double>::infinity();
+    const Result g0 = warm_direction || (warm_simplex && n_warm > 0) ? distance(A, B, Eigen::Vector3d(cb - ca), cold) : g;
     Eigen::Vector3d start[4];
     for (int i = 0; i < g0.simplex_size; ++i) start[i] = g0.tetra[i];
     if (g0.status == Status::Overlapping && completeSimplex(A, B, start, g0.simplex_size) &&
@@ -604,6 +662,8 @@ SignedResult signedDistance(const ShapeA& A, double ra, const ShapeB& B, double 
     out.point_a = ca.allFinite() ? ca : Eigen::Vector3d::Zero();
     out.point_b = cb.allFinite() ? cb : Eigen::Vector3d::Zero();
     out.size = 0;
+    out.warm_size = 0;
+    out.bounded = false;
   }
   return out;
 }
