@@ -65,6 +65,7 @@ struct DistanceEvaluator::Impl {
   struct Warm {
     int n = 0;
     bool capsule = false;
+    bool axis = false;  ///< a cylinder pair last solved by a shortcut (cylinderShortcut); else on the cylinder
     Eigen::Vector3d dir[3];
   };
   mutable std::vector<Warm> warm;        // (obstacle part slot) * pieces + piece
@@ -264,6 +265,82 @@ void DistanceEvaluator::pairDistance(const RobotModel& model, KinematicsData& da
   narrow(model, data, piece, B, ob.velocityAt(t), obstacle, part, gradient, chart, nullptr, no_stop, obstacles, out);
 }
 
+namespace {
+/// Exact shortcuts for a piece A against a cylinder C, tried before GJK on the cylinder itself (whose curved rim
+/// costs ~10 iterations). Each one brackets the distance between a lower and an upper bound, so it is exact:
+///
+/// Cap: C lies in the half-space below its cap plane (the cap facing A). If A's lowest point p toward that plane
+/// (a support point) is above it at height z, every point of A is at least z from C (lower bound); if p's projection
+/// q onto the plane falls inside the cap disk, q is a point of C at distance z from p (upper bound).
+///
+/// Axis: the capsule S + radius (S the axis segment) contains C, so GJK's lower bound of dist(A, S) minus the
+/// radius is a lower bound of dist(A, C). With A's witness p, S's witness s and the unit normal n (A toward S), the
+/// point q = s - radius n is at distance |s - p| - radius from p (s - p = |s - p| n), so if q is IN C (checked
+/// directly: axial coordinate within the half height, radial distance within the radius) that value is also an
+/// upper bound: dist(A, C) is bracketed by GJK's [lower, upper] (gap <= tolerance) minus the radius. That is the
+/// case whenever the closest point of the axis is inside the segment (the lateral surface faces the piece).
+///
+/// Returns false (r untouched) when neither applies (a rim closest, the capsule overlapping A, no convergence).
+bool cylinderShortcut(const PieceShape& A, const gjk::CylinderShape& C, const gjk::Options& opt,
+                      const Eigen::Vector3d& dir0, const Eigen::Vector3d* warm, int n_warm, gjk::SignedResult& r) {
+  const Eigen::Vector3d axis = C.R.col(2);
+  {
+    const double side = (A.center() - C.p).dot(axis) >= 0.0 ? 1.0 : -1.0;
+    const Eigen::Vector3d up = side * axis;  // outward normal of the cap facing A
+    Eigen::Vector3d p;
+    const int id = A.support(-up, p);
+    const Eigen::Vector3d rel = p - C.p;
+    const double z = rel.dot(up) - C.half_height;
+    if (z > 0.0 && std::isfinite(z)) {
+      const Eigen::Vector3d radial = rel - rel.dot(up) * up;
+      if (radial.norm() <= C.radius) {
+        r = gjk::SignedResult();
+        r.distance = z;
+        r.trusted = true;
+        r.point_a = p;
+        r.point_b = p - z * up;
+        r.normal = -up;
+        r.gjk_status = gjk::Status::Separated;
+        r.size = 1;
+        r.id_a[0] = id;
+        r.lambda[0] = 1.0;
+        r.bounded = z > opt.stop_above;
+        r.warm_size = 1;
+        r.warm[0] = -up;
+        return true;
+      }
+    }
+  }
+  const gjk::SegmentShape S{C.p - C.half_height * axis, C.p + C.half_height * axis};
+  gjk::Options o = opt;
+  o.stop_above = opt.stop_above + C.radius;
+  const gjk::Result g = gjk::distance(A, S, dir0, o, warm, n_warm);
+  if (g.status != gjk::Status::Separated || !(g.upper > C.radius) || !g.point_a.allFinite() ||
+      !g.point_b.allFinite())
+    return false;
+  const Eigen::Vector3d q = g.point_b - C.radius * g.normal;
+  if (!g.bounded) {
+    const Eigen::Vector3d rel = q - C.p;
+    const double z = rel.dot(axis);
+    if (!(std::abs(z) <= C.half_height) || !((rel - z * axis).norm() <= C.radius)) return false;
+  }
+  r = gjk::SignedResult();
+  r.distance = g.distance - C.radius;
+  r.trusted = true;
+  r.point_a = g.point_a;
+  r.point_b = q;
+  r.normal = g.normal;
+  r.gjk_status = gjk::Status::Separated;
+  r.iterations = g.iterations;
+  r.size = g.size;
+  for (int i = 0; i < 4; ++i) r.id_a[i] = g.id_a[i], r.lambda[i] = g.lambda[i];
+  r.bounded = g.bounded;
+  r.warm_size = g.size;
+  for (int i = 0; i < g.size; ++i) r.warm[i] = g.dirs[i];
+  return true;
+}
+}  // namespace
+
 void DistanceEvaluator::narrow(const RobotModel& model, KinematicsData& data, int piece, const PartShape& B,
                                const Eigen::Vector3d& velocity, int obstacle, int part, bool gradient, Chart chart,
                                const Eigen::Vector3d* hint, double stop_above, const std::vector<Obstacle>& obstacles,
@@ -283,10 +360,19 @@ void DistanceEvaluator::narrow(const RobotModel& model, KinematicsData& data, in
   gjk::Options opt = impl_->gopt;
   opt.stop_above = stop_above;
   const bool simplex = wm && wm->n > 0 && !wm->capsule;
-  const gjk::SignedResult r = gjk::signedDistance(A, 0.0, B, B.radius, opt, warm || hint ? &warm_dir : nullptr,
-                                                  simplex ? wm->dir : nullptr, simplex ? wm->n : 0);
+  gjk::SignedResult r;
+  const Eigen::Vector3d dir0 = warm || hint ? warm_dir : Eigen::Vector3d(B.center() - A.center());
+  // A cylinder pair first tries its axis, unless its last query (warm) found the caps or rims closest.
+  const bool try_axis = B.type == ShapeType::Cylinder && (!simplex || wm->axis);
+  const bool by_axis = try_axis && cylinderShortcut(A, B.cylinder, opt, dir0, simplex ? wm->dir : nullptr,
+                                                  simplex ? wm->n : 0, r);
+  opt.face_closure = B.type == ShapeType::Cylinder;
+  if (!by_axis)
+    r = gjk::signedDistance(A, 0.0, B, B.radius, opt, warm || hint ? &warm_dir : nullptr, simplex ? wm->dir : nullptr,
+                            simplex ? wm->n : 0);
   if (wm) {
     wm->capsule = false;
+    wm->axis = by_axis;
     wm->n = std::min(r.warm_size, 3);
     for (int i = 0; i < wm->n; ++i) wm->dir[i] = r.warm[i];
   }

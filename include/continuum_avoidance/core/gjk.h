@@ -40,6 +40,12 @@ struct Options {
   /// bound beyond a cut-off. The result is then Separated with `bounded` set (distance: that lower bound, not the
   /// converged distance). Infinite (the default): never.
   double stop_above = std::numeric_limits<double>::infinity();
+  /// Face closure, for a curved B (a cylinder): whenever the simplex's A side is a triangle of three distinct
+  /// support points of A, also test the triangle's plane normal u (toward B): with b = B's support against u and p
+  /// its projection onto the triangle, if p lies in the triangle, |b - p| is an upper bound (p in A, b in B) and
+  /// min_B u.x - max_A u.x a lower bound, and GJK stops when they meet within the tolerance (face-to-curve contacts
+  /// then take a few iterations instead of a slow approach along the curve). Two support calls per new triangle.
+  bool face_closure = false;
 };
 
 /// \brief Outcome of gjk::distance().
@@ -237,6 +243,10 @@ Result distance(const ShapeA& A, const ShapeB& B, const Eigen::Vector3d& dir0, c
   Eigen::Vector3d v = detail::pointOf(V, cur);
   double vv = v.squaredNorm();
   bool converged = false, overlap = false, bounded = lower > opt.stop_above && lower > 0.0;
+  bool closed = false;  // face closure (Options::face_closure) succeeded: witnesses closed_a / closed_b
+  int tried[3] = {-1, -1, -1};
+  Eigen::Vector3d closed_a, closed_b, closed_normal;
+  double closed_upper = 0.0;
   if (n0 > 1 && vv > opt.touch * opt.touch) {
     const double vn = std::sqrt(vv);
     if (vn - lower <= opt.tolerance || vn - lower <= 1e-12 * vn) converged = true;
@@ -293,6 +303,47 @@ Result distance(const ShapeA& A, const ShapeB& B, const Eigen::Vector3d& dir0, c
     cur = next;
     v = vnew;
     vv = vvnew;
+    if (opt.face_closure && cur.n == 3) {
+      const Vertex &x0 = V[cur.idx[0]], &x1 = V[cur.idx[1]], &x2 = V[cur.idx[2]];
+      const int key[3] = {x0.ia, x1.ia, x2.ia};
+      if (key[0] != key[1] && key[0] != key[2] && key[1] != key[2] &&
+          !(key[0] == tried[0] && key[1] == tried[1] && key[2] == tried[2])) {
+        for (int i = 0; i < 3; ++i) tried[i] = key[i];
+        const Eigen::Vector3d e1 = x1.a - x0.a, e2 = x2.a - x0.a;
+        Eigen::Vector3d u = e1.cross(e2);
+        const double len = u.norm();
+        if (len > 1e-12 * std::max(e1.squaredNorm(), e2.squaredNorm())) {
+          u /= len;
+          if (u.dot(v) < 0.0) u = -u;
+          Eigen::Vector3d sa, sb;
+          A.support(u, sa);
+          B.support(-u, sb);
+          const double lo = u.dot(sb) - u.dot(sa);
+          // Barycentric coordinates of sb's projection onto the triangle's plane.
+          const Eigen::Vector3d r = sb - x0.a;
+          const double d11 = e1.dot(e1), d12 = e1.dot(e2), d22 = e2.dot(e2), r1 = r.dot(e1), r2 = r.dot(e2);
+          const double den = d11 * d22 - d12 * d12;
+          if (den > 0.0) {
+            const double l1 = (d22 * r1 - d12 * r2) / den, l2 = (d11 * r2 - d12 * r1) / den, l0 = 1.0 - l1 - l2;
+            if (l0 >= 0.0 && l1 >= 0.0 && l2 >= 0.0) {
+              const Eigen::Vector3d pa = l0 * x0.a + l1 * x1.a + l2 * x2.a;
+              const double up = (sb - pa).norm();
+              if (lo > 0.0 && up - lo <= std::max(opt.tolerance, 1e-12 * up)) {
+                closed = true;
+                closed_a = pa;
+                closed_b = sb;
+                closed_upper = up;
+                closed_normal = u;
+                lower = std::max(lower, lo);
+                cur.lambda[0] = l0, cur.lambda[1] = l1, cur.lambda[2] = l2;
+                converged = true;
+                break;
+              }
+            }
+          }
+        }
+      }
+    }
   }
   res.iterations = it;
   res.size = cur.n;
@@ -317,6 +368,12 @@ Result distance(const ShapeA& A, const ShapeB& B, const Eigen::Vector3d& dir0, c
   }
   res.upper = std::sqrt(vv);
   res.normal = v / res.upper;
+  if (closed) {
+    res.point_a = closed_a;
+    res.point_b = closed_b;
+    res.upper = closed_upper;
+    res.normal = closed_normal;
+  }
   res.distance = std::min(std::max(lower, 0.0), res.upper);
   res.bounded = bounded && !converged;
   res.status = converged || bounded || res.upper - res.distance <= 1e-6 ? Status::Separated : Status::NotConverged;
