@@ -322,7 +322,9 @@ bool cylinderShortcut(const PieceShape& A, const gjk::CylinderShape& C, const gj
   if (!g.bounded) {
     const Eigen::Vector3d rel = q - C.p;
     const double z = rel.dot(axis);
-    if (!(std::abs(z) <= C.half_height) || !((rel - z * axis).norm() <= C.radius)) return false;
+    // q is on the lateral surface when the axis witness is inside the segment: its radial distance is the radius up
+    // to rounding, so the radial test allows 1e-12 relative (q is then within ~1e-14 m of the cylinder).
+    if (!(std::abs(z) <= C.half_height) || !((rel - z * axis).norm() <= C.radius * (1.0 + 1e-12))) return false;
   }
   r = gjk::SignedResult();
   r.distance = g.distance - C.radius;
@@ -366,7 +368,7 @@ void DistanceEvaluator::narrow(const RobotModel& model, KinematicsData& data, in
   const bool try_axis = B.type == ShapeType::Cylinder && (!simplex || wm->axis);
   const bool by_axis = try_axis && cylinderShortcut(A, B.cylinder, opt, dir0, simplex ? wm->dir : nullptr,
                                                   simplex ? wm->n : 0, r);
-  opt.face_closure = B.type == ShapeType::Cylinder;
+  opt.face_closure = opt.vertex_closure = B.type == ShapeType::Cylinder;
   if (!by_axis)
     r = gjk::signedDistance(A, 0.0, B, B.radius, opt, warm || hint ? &warm_dir : nullptr, simplex ? wm->dir : nullptr,
                             simplex ? wm->n : 0);

@@ -26,6 +26,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <type_traits>
+#include <utility>
 
 namespace continuum_avoidance {
 namespace gjk {
@@ -46,6 +48,10 @@ struct Options {
   /// min_B u.x - max_A u.x a lower bound, and GJK stops when they meet within the tolerance (face-to-curve contacts
   /// then take a few iterations instead of a slow approach along the curve). Two support calls per new triangle.
   bool face_closure = false;
+  /// Vertex closure, the same for a simplex whose A side is one vertex a, if B has closestPoint() (a cylinder):
+  /// with q = B's closest point to a and u = (q - a) / |q - a|, |q - a| is an upper bound and
+  /// min_B u.x - max_A u.x a lower bound; GJK stops when they meet within the tolerance.
+  bool vertex_closure = false;
 };
 
 /// \brief Outcome of gjk::distance().
@@ -83,6 +89,15 @@ struct Result {
 };
 
 namespace detail {
+
+/// Whether shape S has `bool closestPoint(const Eigen::Vector3d& x, Eigen::Vector3d& q) const` (Options::
+/// vertex_closure).
+template <class S, class = void>
+struct HasClosestPoint : std::false_type {};
+template <class S>
+struct HasClosestPoint<S, std::void_t<decltype(std::declval<const S&>().closestPoint(
+                              std::declval<const Eigen::Vector3d&>(), std::declval<Eigen::Vector3d&>()))>>
+    : std::true_type {};
 
 struct Vertex {
   Eigen::Vector3d w, a, b;  // w = b - a
@@ -244,7 +259,7 @@ Result distance(const ShapeA& A, const ShapeB& B, const Eigen::Vector3d& dir0, c
   double vv = v.squaredNorm();
   bool converged = false, overlap = false, bounded = lower > opt.stop_above && lower > 0.0;
   bool closed = false;  // face closure (Options::face_closure) succeeded: witnesses closed_a / closed_b
-  int tried[3] = {-1, -1, -1};
+  int tried[3] = {-1, -1, -1}, tried_vertex = -1;
   Eigen::Vector3d closed_a, closed_b, closed_normal;
   double closed_upper = 0.0;
   if (n0 > 1 && vv > opt.touch * opt.touch) {
@@ -303,6 +318,35 @@ Result distance(const ShapeA& A, const ShapeB& B, const Eigen::Vector3d& dir0, c
     cur = next;
     v = vnew;
     vv = vvnew;
+    if constexpr (detail::HasClosestPoint<ShapeB>::value) {
+      bool one = opt.vertex_closure && V[cur.idx[0]].ia != tried_vertex;
+      for (int i = 1; one && i < cur.n; ++i) one = V[cur.idx[i]].ia == V[cur.idx[0]].ia;
+      Eigen::Vector3d q;
+      if (one && B.closestPoint(V[cur.idx[0]].a, q)) {
+        tried_vertex = V[cur.idx[0]].ia;
+        const Eigen::Vector3d& a = V[cur.idx[0]].a;
+        const double up = (q - a).norm();
+        if (up > 0.0) {
+          const Eigen::Vector3d u = (q - a) / up;
+          Eigen::Vector3d sa, sb;
+          A.support(u, sa);
+          B.support(-u, sb);
+          const double lo = u.dot(sb) - u.dot(sa);
+          if (lo > 0.0 && up - lo <= std::max(opt.tolerance, 1e-12 * up)) {
+            closed = true;
+            closed_a = a;
+            closed_b = q;
+            closed_upper = up;
+            closed_normal = u;
+            lower = std::max(lower, lo);
+            const int slot0 = cur.idx[0];
+            cur.n = 1, cur.idx[0] = slot0, cur.lambda[0] = 1.0;
+            converged = true;
+            break;
+          }
+        }
+      }
+    }
     if (opt.face_closure && cur.n == 3) {
       const Vertex &x0 = V[cur.idx[0]], &x1 = V[cur.idx[1]], &x2 = V[cur.idx[2]];
       const int key[3] = {x0.ia, x1.ia, x2.ia};
@@ -783,6 +827,18 @@ struct CylinderShape {
     return 0;
   }
   Eigen::Vector3d center() const { return p; }
+  /// \brief The cylinder's point closest to x (closed form); false if x is inside (q untouched).
+  bool closestPoint(const Eigen::Vector3d& x, Eigen::Vector3d& q) const {
+    const Eigen::Vector3d axis = R.col(2);
+    const Eigen::Vector3d rel = x - p;
+    const double z = rel.dot(axis);
+    const Eigen::Vector3d rv = rel - z * axis;
+    const double rho = rv.norm();
+    const bool out_r = rho > radius, out_z = std::abs(z) > half_height;
+    if (!(out_r || out_z)) return false;
+    q = p + std::clamp(z, -half_height, half_height) * axis + (out_r ? Eigen::Vector3d(rv * (radius / rho)) : rv);
+    return q.allFinite();
+  }
 };
 
 /// \brief A convex polytope: the hull of `n` vertices `v` (local frame), placed by (R, p). Does not own `v`.

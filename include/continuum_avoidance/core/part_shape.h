@@ -68,6 +68,11 @@ struct PartShape {
     out.setZero();
     return 0;
   }
+  /// \brief Closest point of a cylinder part to x (gjk::Options::vertex_closure); false for the other shapes and for
+  /// x inside.
+  bool closestPoint(const Eigen::Vector3d& x, Eigen::Vector3d& q) const {
+    return type == ShapeType::Cylinder && cylinder.closestPoint(x, q);
+  }
   Eigen::Vector3d center() const {
     switch (type) {
       case ShapeType::Sphere: return point.center();
