@@ -46,13 +46,10 @@ struct DistanceEvaluator::Impl {
         deriv_stamp(static_cast<size_t>(model.numSegments()), 0u) {
     gopt.max_iterations = o.max_iterations;
     gopt.tolerance = o.tolerance;
-    bound_opt.max_iterations = 32;
-    bound_opt.tolerance = 1e-6;  // a bound only: GJK's value is a lower bound at any tolerance
   }
   BodyCover cover;
   int k;  // pieces per segment
   gjk::Options gopt;
-  gjk::Options bound_opt;  // for the capsule lower bound of the broad phase
   unsigned stamp = 1;
   mutable std::vector<CrossSectionDerivatives> deriv;  // per segment, for arc fractions i / k, i = 0 .. k
   mutable std::vector<unsigned> deriv_stamp;           // per segment
@@ -60,11 +57,9 @@ struct DistanceEvaluator::Impl {
   mutable std::vector<double> obstacle_radius;
   mutable std::vector<Eigen::Vector3d> obstacle_velocity;
 
-  /// Per-pair warm start: GJK search directions of the pair's last final simplex (n = 0: none); `capsule`: of
-  /// the broad phase's capsule bound (the pair was culled by it), not of the piece itself.
+  /// Per-pair warm start: GJK search directions of the pair's last final simplex (n = 0: none).
   struct Warm {
     int n = 0;
-    bool capsule = false;
     bool axis = false;  ///< a cylinder pair last solved by a shortcut (cylinderShortcut); else on the cylinder
     Eigen::Vector3d dir[3];
   };
@@ -250,7 +245,7 @@ void DistanceEvaluator::pairDistance(const RobotModel& model, KinematicsData& da
   B.set(cp, ob.poseAt(t) * cp.pose);
   const double no_stop = std::numeric_limits<double>::infinity();
   const Impl::Warm* we = options_.warm_start ? &impl_->warmEntry(obstacles, piece, obstacle, part) : nullptr;
-  const bool have_warm = we && we->n > 0 && !we->capsule;
+  const bool have_warm = we && we->n > 0;
   if (cp.type == ShapeType::Cylinder && !have_warm) {
     // A cylinder's curved rim makes GJK from the centres take ~10 iterations. A better first direction (used only
     // without a warm start): between the closest points of the piece's chord and the cylinder's axis segment.
@@ -348,7 +343,7 @@ void DistanceEvaluator::narrow(const RobotModel& model, KinematicsData& data, in
                                const Eigen::Vector3d* hint, double stop_above, const std::vector<Obstacle>& obstacles,
                                PairDistance& out) const {
   // Warm start: the pair's cached final simplex; else, if `out` holds this same pair's previous narrow-phase
-  // result, its normal; else the hint (the normal of the piece's capsule bound), else the centres.
+  // result, its normal; else the hint (pairDistance: for a cylinder, chord to axis), else the centres.
   Impl::Warm* wm = options_.warm_start ? &impl_->warmEntry(obstacles, piece, obstacle, part) : nullptr;
   const bool warm = options_.warm_start && out.piece == piece && out.obstacle == obstacle && out.part == part &&
                     !out.culled && out.trusted && out.distance > 0.0;
@@ -361,7 +356,7 @@ void DistanceEvaluator::narrow(const RobotModel& model, KinematicsData& data, in
   const PieceShape A = impl_->cover.shape(piece);
   gjk::Options opt = impl_->gopt;
   opt.stop_above = stop_above;
-  const bool simplex = wm && wm->n > 0 && !wm->capsule;
+  const bool simplex = wm && wm->n > 0;
   gjk::SignedResult r;
   const Eigen::Vector3d dir0 = warm || hint ? warm_dir : Eigen::Vector3d(B.center() - A.center());
   // A cylinder pair first tries its axis, unless its last query (warm) found the caps or rims closest.
@@ -373,7 +368,6 @@ void DistanceEvaluator::narrow(const RobotModel& model, KinematicsData& data, in
     r = gjk::signedDistance(A, 0.0, B, B.radius, opt, warm || hint ? &warm_dir : nullptr, simplex ? wm->dir : nullptr,
                             simplex ? wm->n : 0);
   if (wm) {
-    wm->capsule = false;
     wm->axis = by_axis;
     wm->n = std::min(r.warm_size, 3);
     for (int i = 0; i < wm->n; ++i) wm->dir[i] = r.warm[i];
@@ -442,7 +436,8 @@ void DistanceEvaluator::allPairs(const RobotModel& model, KinematicsData& data, 
     for (int oi = 0; oi < static_cast<int>(obstacles.size()); ++oi) {
       const Obstacle& ob = obstacles[oi];
       const Frame& W = poses[oi];
-      // Two lower bounds: bounding spheres, then the piece's capsule (its backbone chord + R contains it).
+      // Two lower bounds: bounding spheres, then the obstacle's bounding sphere against the piece's capsule (its
+      // backbone chord + R contains it).
       double gap_o = (W.p - piece.sphere_c).norm() - piece.sphere_r - radii[oi];
       if (gap_o <= cutoff) gap_o = std::max(gap_o, pointSegmentDistance(W.p, piece.cs[0].c, piece.cs[1].c) - piece.R - radii[oi]);
       for (int k = 0; k < static_cast<int>(ob.parts.size()); ++k) {
@@ -455,49 +450,10 @@ void DistanceEvaluator::allPairs(const RobotModel& model, KinematicsData& data, 
           gap = (pc - piece.sphere_c).norm() - piece.sphere_r - rp;
           if (gap <= cutoff) gap = std::max(gap, pointSegmentDistance(pc, piece.cs[0].c, piece.cs[1].c) - piece.R - rp);
         }
-        // Sharper bound for the pairs left: the piece's capsule (chord + R, which contains it) against the part
-        // itself, by GJK on the cores (a segment against the part's core: cheap supports). GJK's value is a lower
-        // bound of the core distance even before convergence, so this stays a lower bound of the pair's distance.
-        // It stops as soon as it proves the cull. A pair with a warm start skips it: its own GJK, stopped at the
-        // cut-off too, then starts next to the answer and proves the cull (or finds the distance) at least as fast.
-        gjk::Result cap;
-        bool have_cap = false;
-        // A pair culled by it last time warm-starts it from its final simplex (usually proving the cull at once).
-        Impl::Warm* wm = gap <= cutoff && options_.warm_start ? &impl_->warmEntry(obstacles, pi, oi, k) : nullptr;
-        if (gap <= cutoff) shape.set(cp, W * cp.pose);
-        if (gap <= cutoff && !(wm && wm->n > 0 && !wm->capsule)) {
-          const gjk::SegmentShape chord{piece.cs[0].c, piece.cs[1].c};
-          gjk::Options bo = impl_->bound_opt;
-          bo.stop_above = cutoff + piece.R + shape.radius;
-          const bool cw = wm && wm->n > 0;
-          cap = gjk::distance(chord, shape, shape.center() - piece.sphere_c, bo, cw ? wm->dir : nullptr, cw ? wm->n : 0);
-          if (cap.status != gjk::Status::Overlapping && cap.point_a.allFinite() && cap.point_b.allFinite()) {
-            have_cap = true;
-            gap = std::max(gap, cap.distance - piece.R - shape.radius);
-          }
-        }
-        if (gap > cutoff && have_cap) {
-          if (wm) {
-            wm->capsule = true;
-            wm->n = std::min(cap.size, 3);
-            for (int i = 0; i < wm->n; ++i) wm->dir[i] = cap.dirs[i];
-          }
-          pd.piece = pi;
-          pd.segment = piece.segment;
-          pd.obstacle = oi;
-          pd.part = k;
-          pd.culled = true;
-          pd.trusted = true;
-          pd.distance = gap;
-          pd.normal = cap.normal;
-          pd.point_on_body = cap.point_a + piece.R * cap.normal;
-          pd.point_on_obstacle = cap.point_b - shape.radius * cap.normal;
-          if (gradients) {
-            if (pd.gradient.size() != model.numJoints()) pd.gradient.resize(model.numJoints());
-            pd.gradient.setZero();
-          }
-          pd.ddt = gradients ? cap.normal.dot(vel[oi]) : 0.0;
-        } else if (gap > cutoff) {
+        // The pairs left go to GJK on the piece itself, stopped as soon as its lower bound exceeds the cut-off
+        // (such a pair is culled with that bound). Measured: this is cheaper than first bounding them by the piece's
+        // capsule (chord + R) against the part, which the pairs within the cut-off pay for nothing.
+        if (gap > cutoff) {
           pd.piece = pi;
           pd.segment = piece.segment;
           pd.obstacle = oi;
@@ -516,8 +472,9 @@ void DistanceEvaluator::allPairs(const RobotModel& model, KinematicsData& data, 
           }
           pd.ddt = gradients ? u.dot(vel[oi]) : 0.0;
         } else {
-          narrow(model, data, pi, shape, vel[oi], oi, k, gradients, chart, have_cap ? &cap.normal : nullptr,
-                 cutoff + shape.radius, obstacles, pd);
+          shape.set(cp, W * cp.pose);
+          narrow(model, data, pi, shape, vel[oi], oi, k, gradients, chart, nullptr, cutoff + shape.radius, obstacles,
+                 pd);
         }
         if (pd.distance < out.min_distance) {
           out.min_distance = pd.distance;

@@ -260,7 +260,7 @@ Result distance(const ShapeA& A, const ShapeB& B, const Eigen::Vector3d& dir0, c
   bool converged = false, overlap = false, bounded = lower > opt.stop_above && lower > 0.0;
   bool closed = false;  // face closure (Options::face_closure) succeeded: witnesses closed_a / closed_b
   int tried[3] = {-1, -1, -1}, tried_vertex = -1;
-  Eigen::Vector3d closed_a, closed_b, closed_normal;
+  Eigen::Vector3d closed_a = Eigen::Vector3d::Zero(), closed_b = closed_a, closed_normal = closed_a;
   double closed_upper = 0.0;
   if (n0 > 1 && vv > opt.touch * opt.touch) {
     const double vn = std::sqrt(vv);
