@@ -10,6 +10,10 @@
 /// reported distance is a lower bound of the exact tube's distance up to 1e-6 m, finite, never NaN; a result that
 /// cannot be trusted is reported as a collision.
 ///
+/// Speed paths (each exact within GJK's tolerance, doc/conventions.md "Distance performance 2"): a per-pair warm
+/// start across queries (DistanceOptions::warm_start), GJK stopped at allPairs()' cut-off, and for cylinders exact
+/// cap-plane / axis-segment shortcuts and GJK face / vertex closures against the curved rim.
+///
 /// This is a CONTRACT used by the tracker (tracker.h); the semantics below are what it relies on.
 
 #include <Eigen/Core>
