@@ -46,19 +46,44 @@ struct DistanceEvaluator::Impl {
         deriv_stamp(static_cast<size_t>(model.numSegments()), 0u) {
     gopt.max_iterations = o.max_iterations;
     gopt.tolerance = o.tolerance;
-    bound_opt.max_iterations = 32;
-    bound_opt.tolerance = 1e-6;  // a bound only: GJK's value is a lower bound at any tolerance
   }
   BodyCover cover;
   int k;  // pieces per segment
   gjk::Options gopt;
-  gjk::Options bound_opt;  // for the capsule lower bound of the broad phase
   unsigned stamp = 1;
   mutable std::vector<CrossSectionDerivatives> deriv;  // per segment, for arc fractions i / k, i = 0 .. k
   mutable std::vector<unsigned> deriv_stamp;           // per segment
   mutable std::vector<Frame> obstacle_pose;
   mutable std::vector<double> obstacle_radius;
   mutable std::vector<Eigen::Vector3d> obstacle_velocity;
+
+  /// Per-pair warm start: GJK search directions of the pair's last final simplex (n = 0: none).
+  struct Warm {
+    int n = 0;
+    bool axis = false;  ///< a cylinder pair last solved by a shortcut (cylinderShortcut); else on the cylinder
+    Eigen::Vector3d dir[3];
+  };
+  mutable std::vector<Warm> warm;        // (obstacle part slot) * pieces + piece
+  mutable std::vector<int> part_offset;  // per obstacle: its first part slot
+  mutable const Obstacle* warm_key = nullptr;  // the obstacle list the entries belong to
+  mutable size_t warm_obstacles = 0, warm_parts = 0;
+
+  /// The warm-start entry of a pair; the table is cleared (and sized: allocation only when the layout changes)
+  /// when `obstacles` is not the list (same vector, same numbers of obstacles and parts) the entries were made for.
+  Warm& warmEntry(const std::vector<Obstacle>& obstacles, int piece, int obstacle, int part) const {
+    size_t parts = 0;
+    for (const auto& o : obstacles) parts += o.parts.size();
+    if (warm_key != obstacles.data() || warm_obstacles != obstacles.size() || warm_parts != parts) {
+      part_offset.resize(obstacles.size());
+      int off = 0;
+      for (size_t o = 0; o < obstacles.size(); ++o) part_offset[o] = off, off += static_cast<int>(obstacles[o].parts.size());
+      warm.assign(parts * static_cast<size_t>(cover.numPieces()), Warm());
+      warm_key = obstacles.data();
+      warm_obstacles = obstacles.size();
+      warm_parts = parts;
+    }
+    return warm[static_cast<size_t>(part_offset[obstacle] + part) * cover.numPieces() + piece];
+  }
 
   /// Derivatives of the cross-section frame at arc fraction (index + end) / k of the piece's segment. Computed once
   /// per configuration for all k + 1 fractions of a segment by the recurrence the cover is built with:
@@ -156,6 +181,10 @@ void DistanceEvaluator::setConfiguration(const RobotModel& model, const Kinemati
   }
 }
 
+void DistanceEvaluator::clearWarmStart() {
+  for (auto& w : impl_->warm) w.n = 0;
+}
+
 void DistanceEvaluator::pieceBoundingSphere(int piece, Eigen::Vector3d& center, double& radius) const {
   const BodyPiece& p = impl_->cover.piece(piece);
   center = p.sphere_c;
@@ -214,27 +243,110 @@ void DistanceEvaluator::pairDistance(const RobotModel& model, KinematicsData& da
   const ConvexPart& cp = ob.parts[part];
   PartShape B;
   B.set(cp, ob.poseAt(t) * cp.pose);
-  if (cp.type == ShapeType::Cylinder) {
+  const double no_stop = std::numeric_limits<double>::infinity();
+  const Impl::Warm* we = options_.warm_start ? &impl_->warmEntry(obstacles, piece, obstacle, part) : nullptr;
+  const bool have_warm = we && we->n > 0;
+  if (cp.type == ShapeType::Cylinder && !have_warm) {
     // A cylinder's curved rim makes GJK from the centres take ~10 iterations. A better first direction (used only
     // without a warm start): between the closest points of the piece's chord and the cylinder's axis segment.
     const BodyPiece& bp = impl_->cover.piece(piece);
     const Eigen::Vector3d ax = B.cylinder.R.col(2) * B.cylinder.half_height;
     const Eigen::Vector3d dir = segmentSegmentDirection(bp.cs[0].c, bp.cs[1].c, B.cylinder.p - ax, B.cylinder.p + ax);
     if (dir.squaredNorm() > 1e-24) {
-      narrow(model, data, piece, B, ob.velocityAt(t), obstacle, part, gradient, chart, &dir, out);
+      narrow(model, data, piece, B, ob.velocityAt(t), obstacle, part, gradient, chart, &dir, no_stop, obstacles, out);
       return;
     }
   }
-  narrow(model, data, piece, B, ob.velocityAt(t), obstacle, part, gradient, chart, nullptr, out);
+  narrow(model, data, piece, B, ob.velocityAt(t), obstacle, part, gradient, chart, nullptr, no_stop, obstacles, out);
 }
+
+namespace {
+/// Exact shortcuts for a piece A against a cylinder C, tried before GJK on the cylinder itself (whose curved rim
+/// costs ~10 iterations). Each one brackets the distance between a lower and an upper bound, so it is exact:
+///
+/// Cap: C lies in the half-space below its cap plane (the cap facing A). If A's lowest point p toward that plane
+/// (a support point) is above it at height z, every point of A is at least z from C (lower bound); if p's projection
+/// q onto the plane falls inside the cap disk, q is a point of C at distance z from p (upper bound).
+///
+/// Axis: the capsule S + radius (S the axis segment) contains C, so GJK's lower bound of dist(A, S) minus the
+/// radius is a lower bound of dist(A, C). With A's witness p, S's witness s and the unit normal n (A toward S), the
+/// point q = s - radius n is at distance |s - p| - radius from p (s - p = |s - p| n), so if q is IN C (checked
+/// directly: axial coordinate within the half height, radial distance within the radius) that value is also an
+/// upper bound: dist(A, C) is bracketed by GJK's [lower, upper] (gap <= tolerance) minus the radius. That is the
+/// case whenever the closest point of the axis is inside the segment (the lateral surface faces the piece).
+///
+/// Returns false (r untouched) when neither applies (a rim closest, the capsule overlapping A, no convergence).
+bool cylinderShortcut(const PieceShape& A, const gjk::CylinderShape& C, const gjk::Options& opt,
+                      const Eigen::Vector3d& dir0, const Eigen::Vector3d* warm, int n_warm, gjk::SignedResult& r) {
+  const Eigen::Vector3d axis = C.R.col(2);
+  {
+    const double side = (A.center() - C.p).dot(axis) >= 0.0 ? 1.0 : -1.0;
+    const Eigen::Vector3d up = side * axis;  // outward normal of the cap facing A
+    Eigen::Vector3d p;
+    const int id = A.support(-up, p);
+    const Eigen::Vector3d rel = p - C.p;
+    const double z = rel.dot(up) - C.half_height;
+    if (z > 0.0 && std::isfinite(z)) {
+      const Eigen::Vector3d radial = rel - rel.dot(up) * up;
+      if (radial.norm() <= C.radius) {
+        r = gjk::SignedResult();
+        r.distance = z;
+        r.trusted = true;
+        r.point_a = p;
+        r.point_b = p - z * up;
+        r.normal = -up;
+        r.gjk_status = gjk::Status::Separated;
+        r.size = 1;
+        r.id_a[0] = id;
+        r.lambda[0] = 1.0;
+        r.bounded = z > opt.stop_above;
+        r.warm_size = 1;
+        r.warm[0] = -up;
+        return true;
+      }
+    }
+  }
+  const gjk::SegmentShape S{C.p - C.half_height * axis, C.p + C.half_height * axis};
+  gjk::Options o = opt;
+  o.stop_above = opt.stop_above + C.radius;
+  const gjk::Result g = gjk::distance(A, S, dir0, o, warm, n_warm);
+  if (g.status != gjk::Status::Separated || !(g.upper > C.radius) || !g.point_a.allFinite() ||
+      !g.point_b.allFinite())
+    return false;
+  const Eigen::Vector3d q = g.point_b - C.radius * g.normal;
+  if (!g.bounded) {
+    const Eigen::Vector3d rel = q - C.p;
+    const double z = rel.dot(axis);
+    // q is on the lateral surface when the axis witness is inside the segment: its radial distance is the radius up
+    // to rounding, so the radial test allows 1e-12 relative (q is then within ~1e-14 m of the cylinder).
+    if (!(std::abs(z) <= C.half_height) || !((rel - z * axis).norm() <= C.radius * (1.0 + 1e-12))) return false;
+  }
+  r = gjk::SignedResult();
+  r.distance = g.distance - C.radius;
+  r.trusted = true;
+  r.point_a = g.point_a;
+  r.point_b = q;
+  r.normal = g.normal;
+  r.gjk_status = gjk::Status::Separated;
+  r.iterations = g.iterations;
+  r.size = g.size;
+  for (int i = 0; i < 4; ++i) r.id_a[i] = g.id_a[i], r.lambda[i] = g.lambda[i];
+  r.bounded = g.bounded;
+  r.warm_size = g.size;
+  for (int i = 0; i < g.size; ++i) r.warm[i] = g.dirs[i];
+  return true;
+}
+}  // namespace
 
 void DistanceEvaluator::narrow(const RobotModel& model, KinematicsData& data, int piece, const PartShape& B,
                                const Eigen::Vector3d& velocity, int obstacle, int part, bool gradient, Chart chart,
-                               const Eigen::Vector3d* hint, PairDistance& out) const {
-  // Warm start: if `out` holds this same pair's previous narrow-phase result, start GJK from its normal; else from
-  // the hint (the normal of the piece's capsule bound), else from the centres.
-  const bool warm = out.piece == piece && out.obstacle == obstacle && out.part == part && !out.culled &&
-                    out.trusted && out.distance > 0.0;
+                               const Eigen::Vector3d* hint, double stop_above, const std::vector<Obstacle>& obstacles,
+                               PairDistance& out) const {
+  // Warm start: the pair's cached final simplex; else, if `out` holds this same pair's previous narrow-phase
+  // result, its normal; else the hint (pairDistance: for a cylinder, chord to axis), else the centres.
+  Impl::Warm* wm = options_.warm_start ? &impl_->warmEntry(obstacles, piece, obstacle, part) : nullptr;
+  const bool warm = options_.warm_start && out.piece == piece && out.obstacle == obstacle && out.part == part &&
+                    !out.culled && out.trusted && out.distance > 0.0;
   const Eigen::Vector3d warm_dir = warm ? out.normal : hint ? *hint : Eigen::Vector3d::Zero();
   out.piece = piece;
   out.obstacle = obstacle;
@@ -242,14 +354,37 @@ void DistanceEvaluator::narrow(const RobotModel& model, KinematicsData& data, in
   out.culled = false;
   if (gradient && out.gradient.size() != model.numJoints()) out.gradient.resize(model.numJoints());
   const PieceShape A = impl_->cover.shape(piece);
-  const gjk::SignedResult r =
-      gjk::signedDistance(A, 0.0, B, B.radius, impl_->gopt, warm || hint ? &warm_dir : nullptr);
+  gjk::Options opt = impl_->gopt;
+  opt.stop_above = stop_above;
+  const bool simplex = wm && wm->n > 0;
+  gjk::SignedResult r;
+  const Eigen::Vector3d dir0 = warm || hint ? warm_dir : Eigen::Vector3d(B.center() - A.center());
+  // A cylinder pair first tries its axis, unless its last query (warm) found the caps or rims closest.
+  const bool try_axis = B.type == ShapeType::Cylinder && (!simplex || wm->axis);
+  const bool by_axis = try_axis && cylinderShortcut(A, B.cylinder, opt, dir0, simplex ? wm->dir : nullptr,
+                                                  simplex ? wm->n : 0, r);
+  opt.face_closure = opt.vertex_closure = B.type == ShapeType::Cylinder;
+  if (!by_axis)
+    r = gjk::signedDistance(A, 0.0, B, B.radius, opt, warm || hint ? &warm_dir : nullptr, simplex ? wm->dir : nullptr,
+                            simplex ? wm->n : 0);
+  if (wm) {
+    wm->axis = by_axis;
+    wm->n = std::min(r.warm_size, 3);
+    for (int i = 0; i < wm->n; ++i) wm->dir[i] = r.warm[i];
+  }
   out.segment = A.piece->segment;
   out.trusted = r.trusted;
   out.distance = r.distance;
   out.point_on_body = r.point_a;
   out.point_on_obstacle = r.point_b;
   out.normal = r.normal;
+  if (r.bounded && r.trusted) {
+    // Only a lower bound beyond the cut-off was needed (allPairs): reported like a broad-phase cull.
+    out.culled = true;
+    if (gradient) out.gradient.setZero();
+    out.ddt = gradient ? r.normal.dot(velocity) : 0.0;
+    return;
+  }
   if (gradient) {
     impl_->gradient(model, data, piece, r, chart, out.gradient);
     out.ddt = r.normal.dot(velocity);
@@ -301,7 +436,8 @@ void DistanceEvaluator::allPairs(const RobotModel& model, KinematicsData& data, 
     for (int oi = 0; oi < static_cast<int>(obstacles.size()); ++oi) {
       const Obstacle& ob = obstacles[oi];
       const Frame& W = poses[oi];
-      // Two lower bounds: bounding spheres, then the piece's capsule (its backbone chord + R contains it).
+      // Two lower bounds: bounding spheres, then the obstacle's bounding sphere against the piece's capsule (its
+      // backbone chord + R contains it).
       double gap_o = (W.p - piece.sphere_c).norm() - piece.sphere_r - radii[oi];
       if (gap_o <= cutoff) gap_o = std::max(gap_o, pointSegmentDistance(W.p, piece.cs[0].c, piece.cs[1].c) - piece.R - radii[oi]);
       for (int k = 0; k < static_cast<int>(ob.parts.size()); ++k) {
@@ -314,37 +450,10 @@ void DistanceEvaluator::allPairs(const RobotModel& model, KinematicsData& data, 
           gap = (pc - piece.sphere_c).norm() - piece.sphere_r - rp;
           if (gap <= cutoff) gap = std::max(gap, pointSegmentDistance(pc, piece.cs[0].c, piece.cs[1].c) - piece.R - rp);
         }
-        // Sharper bound for the pairs left: the piece's capsule (chord + R, which contains it) against the part
-        // itself, by GJK on the cores (a segment against the part's core: cheap supports). GJK's value is a lower
-        // bound of the core distance even before convergence, so this stays a lower bound of the pair's distance.
-        gjk::Result cap;
-        bool have_cap = false;
-        if (gap <= cutoff) {
-          shape.set(cp, W * cp.pose);
-          const gjk::SegmentShape chord{piece.cs[0].c, piece.cs[1].c};
-          cap = gjk::distance(chord, shape, shape.center() - piece.sphere_c, impl_->bound_opt);
-          if (cap.status != gjk::Status::Overlapping && cap.point_a.allFinite() && cap.point_b.allFinite()) {
-            have_cap = true;
-            gap = std::max(gap, cap.distance - piece.R - shape.radius);
-          }
-        }
-        if (gap > cutoff && have_cap) {
-          pd.piece = pi;
-          pd.segment = piece.segment;
-          pd.obstacle = oi;
-          pd.part = k;
-          pd.culled = true;
-          pd.trusted = true;
-          pd.distance = gap;
-          pd.normal = cap.normal;
-          pd.point_on_body = cap.point_a + piece.R * cap.normal;
-          pd.point_on_obstacle = cap.point_b - shape.radius * cap.normal;
-          if (gradients) {
-            if (pd.gradient.size() != model.numJoints()) pd.gradient.resize(model.numJoints());
-            pd.gradient.setZero();
-          }
-          pd.ddt = gradients ? cap.normal.dot(vel[oi]) : 0.0;
-        } else if (gap > cutoff) {
+        // The pairs left go to GJK on the piece itself, stopped as soon as its lower bound exceeds the cut-off
+        // (such a pair is culled with that bound). Measured: this is cheaper than first bounding them by the piece's
+        // capsule (chord + R) against the part, which the pairs within the cut-off pay for nothing.
+        if (gap > cutoff) {
           pd.piece = pi;
           pd.segment = piece.segment;
           pd.obstacle = oi;
@@ -363,7 +472,9 @@ void DistanceEvaluator::allPairs(const RobotModel& model, KinematicsData& data, 
           }
           pd.ddt = gradients ? u.dot(vel[oi]) : 0.0;
         } else {
-          narrow(model, data, pi, shape, vel[oi], oi, k, gradients, chart, have_cap ? &cap.normal : nullptr, pd);
+          shape.set(cp, W * cp.pose);
+          narrow(model, data, pi, shape, vel[oi], oi, k, gradients, chart, nullptr, cutoff + shape.radius, obstacles,
+                 pd);
         }
         if (pd.distance < out.min_distance) {
           out.min_distance = pd.distance;

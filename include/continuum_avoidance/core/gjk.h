@@ -26,6 +26,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <type_traits>
+#include <utility>
 
 namespace continuum_avoidance {
 namespace gjk {
@@ -36,6 +38,20 @@ struct Options {
   double tolerance = 1e-9;   ///< [m] stop when |v| - lower bound <= tolerance (or <= 1e-12 |v|)
   double touch = 1e-10;      ///< [m] |v| below this: the sets are treated as touching/overlapping (penetration path)
   double epa_tolerance = 1e-6;  ///< [m] accuracy of the penetration depth (epa(): an upper bound within this)
+  /// [m] stop as soon as GJK's lower bound of the (core) distance exceeds this: for callers that only need a lower
+  /// bound beyond a cut-off. The result is then Separated with `bounded` set (distance: that lower bound, not the
+  /// converged distance). Infinite (the default): never.
+  double stop_above = std::numeric_limits<double>::infinity();
+  /// Face closure, for a curved B (a cylinder): whenever the simplex's A side is a triangle of three distinct
+  /// support points of A, also test the triangle's plane normal u (toward B): with b = B's support against u and p
+  /// its projection onto the triangle, if p lies in the triangle, |b - p| is an upper bound (p in A, b in B) and
+  /// min_B u.x - max_A u.x a lower bound, and GJK stops when they meet within the tolerance (face-to-curve contacts
+  /// then take a few iterations instead of a slow approach along the curve). Two support calls per new triangle.
+  bool face_closure = false;
+  /// Vertex closure, the same for a simplex whose A side is one vertex a, if B has closestPoint() (a cylinder):
+  /// with q = B's closest point to a and u = (q - a) / |q - a|, |q - a| is an upper bound and
+  /// min_B u.x - max_A u.x a lower bound; GJK stops when they meet within the tolerance.
+  bool vertex_closure = false;
 };
 
 /// \brief Outcome of gjk::distance().
@@ -62,6 +78,11 @@ struct Result {
   int size = 0;            ///< number of simplex vertices the witnesses are made of
   int id_a[4] = {0, 0, 0, 0};  ///< support ids (of A) of those vertices
   double lambda[4] = {0, 0, 0, 0};  ///< their barycentric weights (sum 1): point_a = sum lambda_i a_i
+  bool bounded = false;    ///< Separated early: the lower bound exceeded Options::stop_above (distance > it)
+  /// Separated: the search direction (from A toward B) each of the `size` witness vertices was found in (a
+  /// support point of A along it, of B against it). Passed back as `warm` to the next query of the same, slightly
+  /// moved pair, they rebuild the final simplex from fresh support points.
+  Eigen::Vector3d dirs[4];
   bool enclosing = false;  ///< Overlapping with a non-degenerate tetrahedron of B - A points containing the origin
   int simplex_size = 0;    ///< Overlapping: number of B - A points in `tetra` (4 if `enclosing`)
   Eigen::Vector3d tetra[4];  ///< Overlapping: the final simplex (w = b - a), the start of epa()
@@ -69,8 +90,18 @@ struct Result {
 
 namespace detail {
 
+/// Whether shape S has `bool closestPoint(const Eigen::Vector3d& x, Eigen::Vector3d& q) const` (Options::
+/// vertex_closure).
+template <class S, class = void>
+struct HasClosestPoint : std::false_type {};
+template <class S>
+struct HasClosestPoint<S, std::void_t<decltype(std::declval<const S&>().closestPoint(
+                              std::declval<const Eigen::Vector3d&>(), std::declval<Eigen::Vector3d&>()))>>
+    : std::true_type {};
+
 struct Vertex {
   Eigen::Vector3d w, a, b;  // w = b - a
+  Eigen::Vector3d d;        // search direction: a = A.support(d), b = B.support(-d)
   int ia;
 };
 
@@ -186,25 +217,57 @@ inline bool closestTetrahedron(const Vertex* V, const int* s, Sub& out) {
 
 /// \brief GJK distance between convex shapes A and B. `dir0` is a first search direction from A toward B (e.g.
 /// center_b - center_a; any non-zero vector works).
+///
+/// Warm start: `warm` (optional, `n_warm` <= 3 directions from A toward B, e.g. a previous Result::dirs of the same
+/// pair) replaces `dir0`: the first simplex is made of the support points of B - A along those directions (fresh
+/// support points of the current shapes, so GJK's invariants hold whatever the directions are), and each of them
+/// also gives a lower bound (d . w / |d|). The result is the same as a cold start's up to the tolerance; only the
+/// iteration count changes.
 template <class ShapeA, class ShapeB>
-Result distance(const ShapeA& A, const ShapeB& B, const Eigen::Vector3d& dir0, const Options& opt) {
+Result distance(const ShapeA& A, const ShapeB& B, const Eigen::Vector3d& dir0, const Options& opt,
+                const Eigen::Vector3d* warm = nullptr, int n_warm = 0) {
   using detail::Sub;
   using detail::Vertex;
   Result res;
   Vertex V[4];  // vertex store; `cur` says which slots form the current simplex
   Sub cur;
-  Eigen::Vector3d d = dir0;
-  if (!(d.squaredNorm() > 0.0) || !d.allFinite()) d = Eigen::Vector3d::UnitX();
-  V[0].ia = A.support(d, V[0].a);
-  B.support(-d, V[0].b);
-  V[0].w = V[0].b - V[0].a;
-  cur.n = 1, cur.idx[0] = 0, cur.lambda[0] = 1.0;
-  Eigen::Vector3d v = V[0].w;
-  double vv = v.squaredNorm();
   double lower = 0.0;
-  bool converged = false, overlap = false;
+  int n0 = 0;
+  for (int i = 0; warm && i < std::min(n_warm, 3); ++i) {
+    const double dd = warm[i].squaredNorm();
+    if (!(dd > 0.0) || !warm[i].allFinite()) continue;
+    Vertex& x = V[n0++];
+    x.d = warm[i];
+    x.ia = A.support(x.d, x.a);
+    B.support(-x.d, x.b);
+    x.w = x.b - x.a;
+    lower = std::max(lower, x.d.dot(x.w) / std::sqrt(dd));
+  }
+  if (n0 == 0) {
+    Eigen::Vector3d d = dir0;
+    if (!(d.squaredNorm() > 0.0) || !d.allFinite()) d = Eigen::Vector3d::UnitX();
+    V[0].d = d;
+    V[0].ia = A.support(d, V[0].a);
+    B.support(-d, V[0].b);
+    V[0].w = V[0].b - V[0].a;
+    n0 = 1;
+  }
+  if (n0 == 1) cur.n = 1, cur.idx[0] = 0, cur.lambda[0] = 1.0;
+  else if (n0 == 2) detail::closestSegment(V, 0, 1, cur);
+  else detail::closestTriangle(V, 0, 1, 2, cur);
+  Eigen::Vector3d v = detail::pointOf(V, cur);
+  double vv = v.squaredNorm();
+  bool converged = false, overlap = false, bounded = lower > opt.stop_above && lower > 0.0;
+  bool closed = false;  // face closure (Options::face_closure) succeeded: witnesses closed_a / closed_b
+  int tried[3] = {-1, -1, -1}, tried_vertex = -1;
+  Eigen::Vector3d closed_a = Eigen::Vector3d::Zero(), closed_b = closed_a, closed_normal = closed_a;
+  double closed_upper = 0.0;
+  if (n0 > 1 && vv > opt.touch * opt.touch) {
+    const double vn = std::sqrt(vv);
+    if (vn - lower <= opt.tolerance || vn - lower <= 1e-12 * vn) converged = true;
+  }
   int it = 0;
-  for (; it < opt.max_iterations; ++it) {
+  for (; it < opt.max_iterations && !bounded && !converged; ++it) {
     if (!(vv > opt.touch * opt.touch)) {
       overlap = true;
       break;
@@ -218,12 +281,17 @@ Result distance(const ShapeA& A, const ShapeB& B, const Eigen::Vector3d& dir0, c
       if (!used) break;
     }
     Vertex& w = V[slot];
+    w.d = v;
     w.ia = A.support(v, w.a);
     B.support(-v, w.b);
     w.w = w.b - w.a;
     lower = std::max(lower, v.dot(w.w) / vn);
     if (vn - lower <= opt.tolerance || vn - lower <= 1e-12 * vn) {
       converged = true;
+      break;
+    }
+    if (lower > opt.stop_above && lower > 0.0) {
+      bounded = true;
       break;
     }
     bool duplicate = false;
@@ -250,6 +318,76 @@ Result distance(const ShapeA& A, const ShapeB& B, const Eigen::Vector3d& dir0, c
     cur = next;
     v = vnew;
     vv = vvnew;
+    if constexpr (detail::HasClosestPoint<ShapeB>::value) {
+      bool one = opt.vertex_closure && V[cur.idx[0]].ia != tried_vertex;
+      for (int i = 1; one && i < cur.n; ++i) one = V[cur.idx[i]].ia == V[cur.idx[0]].ia;
+      Eigen::Vector3d q;
+      if (one && B.closestPoint(V[cur.idx[0]].a, q)) {
+        tried_vertex = V[cur.idx[0]].ia;
+        const Eigen::Vector3d& a = V[cur.idx[0]].a;
+        const double up = (q - a).norm();
+        if (up > 0.0) {
+          const Eigen::Vector3d u = (q - a) / up;
+          Eigen::Vector3d sa, sb;
+          A.support(u, sa);
+          B.support(-u, sb);
+          const double lo = u.dot(sb) - u.dot(sa);
+          if (lo > 0.0 && up - lo <= std::max(opt.tolerance, 1e-12 * up)) {
+            closed = true;
+            closed_a = a;
+            closed_b = q;
+            closed_upper = up;
+            closed_normal = u;
+            lower = std::max(lower, lo);
+            const int slot0 = cur.idx[0];
+            cur.n = 1, cur.idx[0] = slot0, cur.lambda[0] = 1.0;
+            converged = true;
+            break;
+          }
+        }
+      }
+    }
+    if (opt.face_closure && cur.n == 3) {
+      const Vertex &x0 = V[cur.idx[0]], &x1 = V[cur.idx[1]], &x2 = V[cur.idx[2]];
+      const int key[3] = {x0.ia, x1.ia, x2.ia};
+      if (key[0] != key[1] && key[0] != key[2] && key[1] != key[2] &&
+          !(key[0] == tried[0] && key[1] == tried[1] && key[2] == tried[2])) {
+        for (int i = 0; i < 3; ++i) tried[i] = key[i];
+        const Eigen::Vector3d e1 = x1.a - x0.a, e2 = x2.a - x0.a;
+        Eigen::Vector3d u = e1.cross(e2);
+        const double len = u.norm();
+        if (len > 1e-12 * std::max(e1.squaredNorm(), e2.squaredNorm())) {
+          u /= len;
+          if (u.dot(v) < 0.0) u = -u;
+          Eigen::Vector3d sa, sb;
+          A.support(u, sa);
+          B.support(-u, sb);
+          const double lo = u.dot(sb) - u.dot(sa);
+          // Barycentric coordinates of sb's projection onto the triangle's plane.
+          const Eigen::Vector3d r = sb - x0.a;
+          const double d11 = e1.dot(e1), d12 = e1.dot(e2), d22 = e2.dot(e2), r1 = r.dot(e1), r2 = r.dot(e2);
+          const double den = d11 * d22 - d12 * d12;
+          if (den > 0.0) {
+            const double l1 = (d22 * r1 - d12 * r2) / den, l2 = (d11 * r2 - d12 * r1) / den, l0 = 1.0 - l1 - l2;
+            if (l0 >= 0.0 && l1 >= 0.0 && l2 >= 0.0) {
+              const Eigen::Vector3d pa = l0 * x0.a + l1 * x1.a + l2 * x2.a;
+              const double up = (sb - pa).norm();
+              if (lo > 0.0 && up - lo <= std::max(opt.tolerance, 1e-12 * up)) {
+                closed = true;
+                closed_a = pa;
+                closed_b = sb;
+                closed_upper = up;
+                closed_normal = u;
+                lower = std::max(lower, lo);
+                cur.lambda[0] = l0, cur.lambda[1] = l1, cur.lambda[2] = l2;
+                converged = true;
+                break;
+              }
+            }
+          }
+        }
+      }
+    }
   }
   res.iterations = it;
   res.size = cur.n;
@@ -261,6 +399,7 @@ Result distance(const ShapeA& A, const ShapeB& B, const Eigen::Vector3d& dir0, c
     res.point_b += cur.lambda[i] * x.b;
     res.id_a[i] = x.ia;
     res.lambda[i] = cur.lambda[i];
+    res.dirs[i] = x.d;
   }
   if (overlap) {
     res.simplex_size = cur.n;
@@ -273,8 +412,15 @@ Result distance(const ShapeA& A, const ShapeB& B, const Eigen::Vector3d& dir0, c
   }
   res.upper = std::sqrt(vv);
   res.normal = v / res.upper;
+  if (closed) {
+    res.point_a = closed_a;
+    res.point_b = closed_b;
+    res.upper = closed_upper;
+    res.normal = closed_normal;
+  }
   res.distance = std::min(std::max(lower, 0.0), res.upper);
-  res.status = converged || res.upper - res.distance <= 1e-6 ? Status::Separated : Status::NotConverged;
+  res.bounded = bounded && !converged;
+  res.status = converged || bounded || res.upper - res.distance <= 1e-6 ? Status::Separated : Status::NotConverged;
   return res;
 }
 
@@ -518,20 +664,28 @@ struct SignedResult {
   int size = 0;            ///< support points of A the witness on A's core is a convex combination of
   int id_a[4] = {0, 0, 0, 0};
   double lambda[4] = {0, 0, 0, 0};
+  bool bounded = false;    ///< separated, stopped once the distance exceeded the cut-off (see Options::stop_above)
+  int warm_size = 0;       ///< separated: number of GJK search directions in `warm` (0 otherwise)
+  Eigen::Vector3d warm[4];  ///< separated: Result::dirs, a warm start for the next query of the pair
 };
 
 /// \brief Signed distance between A (+ radius ra) and B (+ radius rb): GJK on the cores, the radii subtracted
 /// (exact: the signed distance of a shape swept by a ball is the core's minus the radius); overlapping cores go to
 /// libccd's EPA, then MPR. Every output is finite for finite inputs; an untrusted result has distance <= 0.
-/// `warm_direction` (optional) is a first search direction from A toward B, e.g. the pair's previous normal.
+/// `warm_direction` (optional) is a first search direction from A toward B, e.g. the pair's previous normal;
+/// `warm_simplex` (optional, `n_warm` directions, e.g. a previous SignedResult::warm of the pair) takes precedence
+/// (see distance()). Neither changes the result beyond GJK's tolerance. `opt.stop_above` applies to the cores
+/// (subtract nothing: compare it with the core distance, i.e. the cut-off plus the radii).
 template <class ShapeA, class ShapeB>
 SignedResult signedDistance(const ShapeA& A, double ra, const ShapeB& B, double rb, const Options& opt,
-                            const Eigen::Vector3d* warm_direction = nullptr) {
+                            const Eigen::Vector3d* warm_direction = nullptr,
+                            const Eigen::Vector3d* warm_simplex = nullptr, int n_warm = 0) {
   SignedResult out;
   const Eigen::Vector3d ca = A.center(), cb = B.center();
   // A previous normal of the same pair (from A toward B) is a good first direction: GJK then starts next to the
   // closest points and converges in one or two iterations.
-  const Result g = distance(A, B, warm_direction && warm_direction->allFinite() ? *warm_direction : Eigen::Vector3d(cb - ca), opt);
+  const Result g = distance(A, B, warm_direction && warm_direction->allFinite() ? *warm_direction : Eigen::Vector3d(cb - ca), opt,
+                            warm_simplex, n_warm);
   if (!ca.allFinite() || !cb.allFinite() || !g.point_a.allFinite() || !g.point_b.allFinite()) {
     // Non-finite shape data: never handed to libccd (its EPA does not terminate on NaN); reported as a contact.
     out.trusted = false;
@@ -549,6 +703,9 @@ SignedResult signedDistance(const ShapeA& A, double ra, const ShapeB& B, double 
     out.point_b = g.point_b - rb * g.normal;
     out.size = g.size;
     for (int i = 0; i < 4; ++i) out.id_a[i] = g.id_a[i], out.lambda[i] = g.lambda[i];
+    out.bounded = g.bounded;
+    out.warm_size = g.size;
+    for (int i = 0; i < g.size; ++i) out.warm[i] = g.dirs[i];
     if (g.status == Status::NotConverged) {
       out.trusted = false;
       out.distance = std::min(out.distance, 0.0);
@@ -561,7 +718,9 @@ SignedResult signedDistance(const ShapeA& A, double ra, const ShapeB& B, double 
     // EPA starts from GJK's enclosing tetrahedron. That one depends on the first direction, so a warm-started
     // query re-runs GJK from the centres: the penetration depth is then a function of the pair alone (identical
     // for every caller), not of its history.
-    const Result g0 = warm_direction ? distance(A, B, Eigen::Vector3d(cb - ca), opt) : g;
+    Options cold = opt;
+    cold.stop_above = std::numeric_limits<double>::infinity();
+    const Result g0 = warm_direction || (warm_simplex && n_warm > 0) ? distance(A, B, Eigen::Vector3d(cb - ca), cold) : g;
     Eigen::Vector3d start[4];
     for (int i = 0; i < g0.simplex_size; ++i) start[i] = g0.tetra[i];
     if (g0.status == Status::Overlapping && completeSimplex(A, B, start, g0.simplex_size) &&
@@ -604,6 +763,8 @@ SignedResult signedDistance(const ShapeA& A, double ra, const ShapeB& B, double 
     out.point_a = ca.allFinite() ? ca : Eigen::Vector3d::Zero();
     out.point_b = cb.allFinite() ? cb : Eigen::Vector3d::Zero();
     out.size = 0;
+    out.warm_size = 0;
+    out.bounded = false;
   }
   return out;
 }
@@ -666,6 +827,18 @@ struct CylinderShape {
     return 0;
   }
   Eigen::Vector3d center() const { return p; }
+  /// \brief The cylinder's point closest to x (closed form); false if x is inside (q untouched).
+  bool closestPoint(const Eigen::Vector3d& x, Eigen::Vector3d& q) const {
+    const Eigen::Vector3d axis = R.col(2);
+    const Eigen::Vector3d rel = x - p;
+    const double z = rel.dot(axis);
+    const Eigen::Vector3d rv = rel - z * axis;
+    const double rho = rv.norm();
+    const bool out_r = rho > radius, out_z = std::abs(z) > half_height;
+    if (!(out_r || out_z)) return false;
+    q = p + std::clamp(z, -half_height, half_height) * axis + (out_r ? Eigen::Vector3d(rv * (radius / rho)) : rv);
+    return q.allFinite();
+  }
 };
 
 /// \brief A convex polytope: the hull of `n` vertices `v` (local frame), placed by (R, p). Does not own `v`.
