@@ -123,6 +123,31 @@ class Hil : public ::testing::Test {
     EXPECT_EQ(sim->nonzeroCommands(), moves) << "the device received a motion command without a re-enable";
     EXPECT_EQ(sim->targets().norm(), 0.0);
   }
+  /// After a link fault has cleared: the driver reconnects into HOLD (reason Reconnected), the device receives no
+  /// motion command and stays disabled for `n` periods; only an explicit enable moves the motors again.
+  void expectReconnectHoldsUntilReenable(int n = 200) {
+    for (int i = 0; i < 1000 && drv->state() != DriverState::Hold; ++i) tick();
+    ASSERT_EQ(drv->state(), DriverState::Hold) << driverReasonName(drv->reason());
+    EXPECT_EQ(drv->reason(), DriverReason::Reconnected);
+    const uint64_t moves = sim->nonzeroCommands();
+    for (int i = 0; i < n; ++i) {
+      tick();
+      ASSERT_EQ(drv->state(), DriverState::Hold) << "tick " << i << ": " << driverReasonName(drv->reason());
+    }
+    EXPECT_EQ(sim->nonzeroCommands(), moves) << "the device received a motion command without a re-enable";
+    EXPECT_FALSE(sim->enabled());
+    EXPECT_EQ(sim->targets().norm(), 0.0);
+    expectReenableMoves();
+  }
+  /// An explicit enable resumes control: the driver is ENABLED and the device receives motion commands again.
+  void expectReenableMoves() {
+    const uint64_t moves = sim->nonzeroCommands();
+    ASSERT_TRUE(enable()) << driverReasonName(drv->reason());
+    ticks(50);
+    EXPECT_EQ(drv->state(), DriverState::Enabled) << driverReasonName(drv->reason());
+    EXPECT_GT(sim->nonzeroCommands(), moves);
+    EXPECT_TRUE(sim->enabled());
+  }
   double attitudeError() const { return test::maxSegmentAttitudeError(model, sim->configuration(), setpoint); }
 
   RobotModel model = test::prototype();
@@ -205,6 +230,19 @@ TEST_F(Hil, GarbageAndCorruptBytesAreNeverActedOn) {
   EXPECT_LT(attitudeError(), 0.01);
 }
 
+TEST_F(Hil, DroppedBytesAreResyncedAndNeverActedOn) {
+  connectAndEnable();
+  ticks(50);
+  sim->faults.drop_byte_probability = 0.0005;  // a shortened frame fails its CRC; the parser finds the next sync
+  ticks(50);
+  sim->faults.drop_byte_probability = 0.0;
+  ticks(600);
+  EXPECT_GT(serial().counters().corrupt_frames, 0u);
+  EXPECT_EQ(drv->state(), DriverState::Enabled) << driverReasonName(drv->reason());
+  EXPECT_FALSE(ctl->latched()) << controllerStatusName(ctl->latchedCause());
+  EXPECT_LT(attitudeError(), 0.01);
+}
+
 TEST_F(Hil, EveryFrameCorruptIsCommLostWithinThreePeriods) {
   connectAndEnable();
   ticks(50);
@@ -216,6 +254,8 @@ TEST_F(Hil, EveryFrameCorruptIsCommLostWithinThreePeriods) {
   EXPECT_GT(serial().counters().garbage_bytes, garbage + 300);
   expectNoMotionFor(200);  // the device is still listening: it got the stop and the disable
   EXPECT_FALSE(sim->enabled());
+  sim->faults.corrupt_byte_probability = 0.0;  // the line is clean again: HOLD, never the old command
+  expectReconnectHoldsUntilReenable();
 }
 
 TEST_F(Hil, LateRepliesAreCommLostWithinThreePeriods) {
@@ -224,8 +264,11 @@ TEST_F(Hil, LateRepliesAreCommLostWithinThreePeriods) {
   sim->faults.reply_latency = 0.02;
   EXPECT_LE(ticksUntilSafe(), 3);
   EXPECT_EQ(drv->state(), DriverState::CommLost);
+  EXPECT_EQ(drv->reason(), DriverReason::StateTimeout);
   expectNoMotionFor(200);
   EXPECT_FALSE(sim->enabled());
+  sim->faults.reply_latency = 0.0;  // prompt replies again: HOLD until re-enabled
+  expectReconnectHoldsUntilReenable();
 }
 
 TEST_F(Hil, SilentDeviceIsCommLostWithinThreePeriods) {
@@ -237,6 +280,9 @@ TEST_F(Hil, SilentDeviceIsCommLostWithinThreePeriods) {
   EXPECT_EQ(drv->reason(), DriverReason::StateTimeout);
   expectNoMotionFor(100);  // the silent device hears nothing: its own watchdog stops it
   EXPECT_FALSE(sim->enabled());
+  EXPECT_TRUE(sim->watchdogTripped());
+  sim->faults.silent = false;  // the device talks again: HOLD until re-enabled
+  expectReconnectHoldsUntilReenable();
 }
 
 TEST_F(Hil, OneSilentImuStopsWithinThreePeriods) {
@@ -250,12 +296,16 @@ TEST_F(Hil, OneSilentImuStopsWithinThreePeriods) {
   expectNoMotionFor(200);
   // The IMU comes back, but only a re-enable moves the robot again.
   sim->faults.silent_imu_mask = 0;
-  ticks(20);
+  const uint64_t moves = sim->nonzeroCommands();
+  ticks(100);
   EXPECT_EQ(drv->state(), DriverState::Hold);
+  EXPECT_EQ(sim->nonzeroCommands(), moves) << "the device moved without a re-enable";
+  EXPECT_EQ(sim->targets().norm(), 0.0);
   ASSERT_TRUE(enable());
   ticks(20);
   EXPECT_EQ(drv->state(), DriverState::Enabled);
   EXPECT_GT(sim->targets().norm(), 0.0);
+  EXPECT_GT(sim->nonzeroCommands(), moves);
 }
 
 TEST_F(Hil, NanSetpointStopsAtOnce) {
@@ -267,8 +317,14 @@ TEST_F(Hil, NanSetpointStopsAtOnce) {
   EXPECT_EQ(drv->state(), DriverState::Hold);
   expectNoMotionFor(100);
   setpoint[2] = 0.6;  // a good setpoint alone does not resume
-  ticks(50);
+  const uint64_t moves = sim->nonzeroCommands();
+  ticks(100);
   EXPECT_EQ(drv->state(), DriverState::Hold);
+  EXPECT_TRUE(ctl->latched());
+  EXPECT_EQ(sim->nonzeroCommands(), moves) << "the device moved without a re-enable";
+  EXPECT_EQ(sim->targets().norm(), 0.0);
+  expectReenableMoves();
+  EXPECT_FALSE(ctl->latched());
 }
 
 TEST_F(Hil, MotorErrorBitStopsAllTendonsTogether) {
@@ -282,13 +338,16 @@ TEST_F(Hil, MotorErrorBitStopsAllTendonsTogether) {
   expectNoMotionFor(100);
   // The fault clears; reset goes to HOLD only; enable resumes.
   sim->faults.motor_error[7] = 0;
+  ticks(50);  // the error bit has cleared on the device: the driver stays in FAULT without a reset
+  EXPECT_EQ(drv->state(), DriverState::Fault);
+  EXPECT_FALSE(enable()) << "enable must not leave FAULT";
+  const uint64_t moves = sim->nonzeroCommands();
   ASSERT_TRUE(drv->reset(t));
-  ticks(20);
+  ticks(100);
   EXPECT_EQ(drv->state(), DriverState::Hold);
   EXPECT_FALSE(sim->enabled());
-  ASSERT_TRUE(enable());
-  ticks(10);
-  EXPECT_EQ(drv->state(), DriverState::Enabled);
+  EXPECT_EQ(sim->nonzeroCommands(), moves) << "the device moved after a reset without a re-enable";
+  expectReenableMoves();
 }
 
 TEST_F(Hil, EStopInEachStateLatchesOnTheDevice) {
@@ -311,24 +370,45 @@ TEST_F(Hil, EStopInEachStateLatchesOnTheDevice) {
       ASSERT_EQ(drv->state(), DriverState::Fault);
       sim->faults.motor_error[0] = 0;
     }
-    drv->estop(t);
-    EXPECT_EQ(drv->state(), DriverState::EStop) << "case " << which;
-    sim->faults.silent = false;  // the device can hear again: the repeated e-stop reaches it
-    ticks(300);
-    EXPECT_EQ(drv->state(), DriverState::EStop) << "case " << which;
-    EXPECT_TRUE(sim->estopLatched()) << "case " << which;
     const uint64_t moves = sim->nonzeroCommands();
+    drv->estop(t);
+    EXPECT_EQ(drv->state(), DriverState::EStop) << "case " << which;  // the host side at once
+    if (which != 2) {
+      // A listening device latches the e-stop (targets zero) within 3 control periods of the request.
+      pump();
+      int n = 0;
+      while (!sim->estopLatched() && n < 20) {
+        tick();
+        ++n;
+      }
+      EXPECT_LE(n, 3) << "case " << which;
+      EXPECT_TRUE(sim->estopLatched()) << "case " << which;
+      EXPECT_EQ(sim->targets().norm(), 0.0) << "case " << which;
+    }
+    sim->faults.silent = false;  // the device can hear again: the repeated e-stop reaches it
+    for (int i = 0; i < 300; ++i) {
+      tick();
+      ASSERT_EQ(drv->state(), DriverState::EStop) << "case " << which << ", tick " << i;
+    }
+    EXPECT_TRUE(sim->estopLatched()) << "case " << which;
+    EXPECT_FALSE(enable()) << "case " << which << ": enable must not leave ESTOP";
+    ticks(10);
+    EXPECT_EQ(sim->nonzeroCommands(), moves) << "case " << which << ": motion while e-stopped";
+    EXPECT_EQ(sim->targets().norm(), 0.0) << "case " << which;
     ASSERT_TRUE(drv->reset(t));
-    ticks(100);
+    for (int i = 0; i < 100; ++i) tick();
     EXPECT_EQ(drv->state(), DriverState::Hold) << "case " << which << ": " << driverReasonName(drv->reason());
     EXPECT_FALSE(sim->estopLatched()) << "case " << which;
     EXPECT_FALSE(sim->enabled()) << "case " << which;
-    EXPECT_EQ(sim->nonzeroCommands(), moves) << "case " << which;
+    EXPECT_EQ(sim->nonzeroCommands(), moves) << "case " << which << ": reset alone resumed motion";
+    expectReenableMoves();
   }
 }
 
 TEST_F(Hil, ReplayInterlockNeverTouchesThePort) {
   build(/*refuse=*/true);
+  EXPECT_EQ(drv->state(), DriverState::Refused);  // from start(), before any control period
+  EXPECT_EQ(drv->reason(), DriverReason::ReplayInterlock);
   ticks(100);
   EXPECT_EQ(drv->state(), DriverState::Refused);
   EXPECT_FALSE(drv->enable(t));
@@ -345,5 +425,20 @@ TEST_F(Hil, CleanShutdownStopsAndCloses) {
   EXPECT_FALSE(serial().isOpen());
   EXPECT_FALSE(sim->enabled());
   EXPECT_EQ(sim->lastCommand().type, MsgType::Disable);
+  EXPECT_EQ(sim->targets().norm(), 0.0);
+  EXPECT_EQ(drv->reason(), DriverReason::ShutdownRequested);
+  // Nothing moves afterwards: polls and commands after the shutdown neither reopen the port nor reach the device.
+  const uint64_t opens = serial().counters().opens, sent = serial().counters().bytes_sent;
+  for (int i = 0; i < 100; ++i) {
+    t += T;
+    drv->poll(t);
+    drv->sendVelocities(res->command, t, t);
+    pty->step(t);
+  }
+  EXPECT_EQ(drv->state(), DriverState::Shutdown);
+  EXPECT_FALSE(enable());
+  EXPECT_EQ(serial().counters().opens, opens);
+  EXPECT_EQ(serial().counters().bytes_sent, sent);
+  EXPECT_FALSE(sim->enabled());
   EXPECT_EQ(sim->targets().norm(), 0.0);
 }
