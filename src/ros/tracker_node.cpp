@@ -380,9 +380,10 @@ void TrackerNode::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) {
   stat.add("holds", status_.holds);
   stat.add("rejected targets", status_.rejected_targets);
   stat.add("rejected obstacle arrays", status_.rejected_obstacle_arrays);
-  stat.add("target stale", status_.target_stale);
-  stat.add("obstacles stale", status_.obstacles_stale);
-  stat.add("measured configuration stale", status_.configuration_stale);
+  // The message's bools are uint8_t: as bool they print "True"/"False", not a control character.
+  stat.add("target stale", static_cast<bool>(status_.target_stale));
+  stat.add("obstacles stale", static_cast<bool>(status_.obstacles_stale));
+  stat.add("measured configuration stale", static_cast<bool>(status_.configuration_stale));
   stat.add("error [m]", status_.error);
   stat.add("min clearance [m]", status_.min_clearance);
   stat.add("safety margin [m]", status_.safety_margin);
