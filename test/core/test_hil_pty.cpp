@@ -351,6 +351,7 @@ TEST_F(Hil, MotorErrorBitStopsAllTendonsTogether) {
 }
 
 TEST_F(Hil, EStopInEachStateLatchesOnTheDevice) {
+  // Idle and Connecting: test_motor_driver (fake link); Refused: ReplayInterlockNeverTouchesThePort.
   for (int which = 0; which < 4; ++which) {  // Hold, Enabled, CommLost (silent device), Fault
     build();
     for (int i = 0; i < 5 && drv->state() != DriverState::Hold; ++i) tick();
@@ -412,8 +413,18 @@ TEST_F(Hil, ReplayInterlockNeverTouchesThePort) {
   ticks(100);
   EXPECT_EQ(drv->state(), DriverState::Refused);
   EXPECT_FALSE(drv->enable(t));
+  // E-stop in the refused state: latched on the host (the port stays closed), reset returns to REFUSED, not HOLD.
+  drv->estop(t);
+  EXPECT_EQ(drv->state(), DriverState::EStop);
+  ticks(10);
+  EXPECT_EQ(drv->state(), DriverState::EStop);
+  ASSERT_TRUE(drv->reset(t));
+  ticks(10);
+  EXPECT_EQ(drv->state(), DriverState::Refused);
+  EXPECT_FALSE(drv->enable(t));
   EXPECT_EQ(pty->bytesReceived(), 0u);
   EXPECT_EQ(serial().counters().opens, 0u);
+  EXPECT_EQ(sim->nonzeroCommands(), 0u);
 }
 
 TEST_F(Hil, CleanShutdownStopsAndCloses) {
