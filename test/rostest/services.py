@@ -13,6 +13,7 @@ import unittest
 import rospy
 import rostest
 from diagnostic_msgs.msg import DiagnosticArray
+from tf2_msgs.msg import TFMessage
 
 sys.path.insert(0, __import__("os").path.dirname(__import__("os").path.abspath(__file__)))
 from graph_util import InputPublisher, TrackerOutputs, same_configuration, sphere  # noqa: E402
@@ -105,6 +106,49 @@ class Services(unittest.TestCase):
         # the tip frame's z axis is the end tangent: R e_z = (2(xz + wy), 2(yz - wx), 1 - 2(x^2 + y^2))
         ez = (2 * (q.x * q.z + q.w * q.y), 2 * (q.y * q.z - q.w * q.x), 1 - 2 * (q.x ** 2 + q.y ** 2))
         self.assertLess(dist(ez, tangent), 1e-12)
+
+    def test_tf_frames_of_a_configuration(self):
+        """kinematics_node's tf for a configuration on its topic: world -> cr_base, cr_base -> every disk and the tip,
+        at the closed-form positions, and equal to the forward_kinematics service's."""
+        th, ph = 0.7, 0.4
+        got = {}
+        lock = threading.Lock()
+
+        def on_tf(m):
+            with lock:
+                for t in m.transforms:
+                    got[(t.header.frame_id, t.child_frame_id)] = t
+        sub = rospy.Subscriber("/tf", TFMessage, on_tf, queue_size=100)
+        pub = rospy.Publisher("configuration", Configuration, queue_size=10)
+        c = config([th, ph, 0.0, 0.0, 0.0, 0.0])
+        end = time.time() + 10.0
+        while time.time() < end:
+            c.header.stamp = rospy.Time.now()
+            pub.publish(c)
+            rospy.sleep(0.05)
+            with lock:
+                if ("cr_base", "cr_tip") in got and len(got) >= 20:
+                    break
+        sub.unregister()
+        with lock:
+            frames = dict(got)
+        self.assertIn(("world", "cr_base"), frames)
+        self.assertIn(("cr_base", "cr_tip"), frames)
+        for i in range(1, 19):
+            self.assertIn(("cr_base", "cr_disk_%d" % i), frames)
+        base = frames[("world", "cr_base")].transform
+        self.assertEqual(xyz(base.translation), (0.0, 0.0, 0.0))
+        self.assertEqual((base.rotation.x, base.rotation.y, base.rotation.z, base.rotation.w), (0.0, 0.0, 0.0, 1.0))
+        rho = L / th
+        end0 = (rho * (1 - math.cos(th)) * math.cos(ph), rho * (1 - math.cos(th)) * math.sin(ph), rho * math.sin(th))
+        tangent = (math.sin(th) * math.cos(ph), math.sin(th) * math.sin(ph), math.cos(th))
+        self.assertLess(dist(xyz(frames[("cr_base", "cr_disk_6")].transform.translation), end0), 1e-12)
+        tip = xyz(frames[("cr_base", "cr_tip")].transform.translation)
+        self.assertLess(dist(tip, [e + 2 * L * t for e, t in zip(end0, tangent)]), 1e-12)
+        r = self.fk(configuration=c)
+        for i in range(18):
+            self.assertLess(dist(xyz(frames[("cr_base", "cr_disk_%d" % (i + 1))].transform.translation),
+                                 xyz(r.disks[i].position)), 1e-12)
 
     def test_fk_rejects_bad_configurations(self):
         for q, word in (([0.3, 0.0, 0.3], "size"), ([0.3, 0.0, float("nan"), 0.0, 0.3, 0.0], "finite"),
