@@ -12,11 +12,7 @@ namespace continuum_avoidance {
 
 ControllerNodeOptions ControllerNodeOptions::load(ParamReader& r, const XmlRpc::XmlRpcValue& params) {
   ControllerNodeOptions o;
-  r.optionalString("scenario_file", o.scenario_file, true);
-  if (o.scenario_file.empty())
-    r.string("robot_file", o.robot_file);
-  else
-    r.optionalString("robot_file", o.robot_file, true);
+  readRobotSource(r, o.scenario_file, o.robot_file);
   r.string("world_frame", o.world_frame);
   r.number("setpoint_period", o.setpoint_period, 0.0, 1.0, true);
   r.number("measured_configuration_rate", o.measured_configuration_rate, 0.0, 10000.0, true);
@@ -45,10 +41,7 @@ bool ControllerNode::init() {
   const XmlRpc::XmlRpcValue params = ParamReader::fetch(pnh_);
   ParamReader reader(params, pnh_.getNamespace());
   opt_ = ControllerNodeOptions::load(reader, params);
-  if (!reader.ok()) {
-    ROS_FATAL("controller_node: invalid parameters:\n%s", reader.report().c_str());
-    return false;
-  }
+  if (!parametersValid(reader, "controller_node")) return false;
   try {
     model_ = loadNodeRobot(opt_.robot_file, opt_.scenario_file);
     ctl_ = std::make_unique<AttitudeController>(*model_, opt_.controller);

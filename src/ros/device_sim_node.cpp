@@ -5,7 +5,6 @@
 #include <chrono>
 #include <cmath>
 
-#include "continuum_avoidance/core/scenario.h"
 #include "continuum_avoidance/ros/conversions.h"
 #include "continuum_avoidance/ros/realtime.h"
 
@@ -13,14 +12,7 @@ namespace continuum_avoidance {
 
 DeviceSimNodeOptions DeviceSimNodeOptions::load(ParamReader& r) {
   DeviceSimNodeOptions o;
-  r.optionalString("scenario_file", o.scenario_file, true);
-  if (o.scenario_file.empty()) {
-    r.string("robot_file", o.robot_file);
-    r.numberList("initial_configuration", o.initial_configuration);
-  } else {
-    r.optionalString("robot_file", o.robot_file, true);
-    if (r.has("initial_configuration")) r.numberList("initial_configuration", o.initial_configuration);
-  }
+  readRobotSource(r, o.scenario_file, o.robot_file, &o.initial_configuration);
   r.string("world_frame", o.world_frame);
   r.string("link_path", o.link_path);
   r.number("step_period", o.step_period, 0.0, 0.01, true);
@@ -63,33 +55,11 @@ DeviceSimNode::~DeviceSimNode() {
 bool DeviceSimNode::init() {
   ParamReader reader(ParamReader::fetch(pnh_), pnh_.getNamespace());
   opt_ = DeviceSimNodeOptions::load(reader);
-  if (!reader.ok()) {
-    ROS_FATAL("robot_sim: invalid parameters:\n%s", reader.report().c_str());
-    return false;
-  }
-  Eigen::VectorXd q0;
-  try {
-    if (!opt_.scenario_file.empty()) {
-      const Scenario s = loadScenarioFile(resolveScenarioPath(opt_.scenario_file));
-      model_ = s.robot;
-      q0 = s.initial_configuration;
-    } else {
-      model_ = loadNodeRobot(opt_.robot_file, "");
-    }
-  } catch (const std::exception& e) {
-    ROS_FATAL("robot_sim: %s", e.what());
-    return false;
-  }
-  if (!opt_.initial_configuration.empty())
-    q0 = Eigen::Map<const Eigen::VectorXd>(opt_.initial_configuration.data(), opt_.initial_configuration.size());
-  Configuration c;
-  configurationToMsg(q0, c);
+  if (!parametersValid(reader, "robot_sim")) return false;
   Eigen::VectorXd q;
-  std::string why = "needs " + std::to_string(model_->numJoints()) + " numbers (theta, phi per segment)";
-  if (q0.size() != model_->numJoints() || !configurationFromMsg(*model_, c, q, why)) {
-    ROS_FATAL("robot_sim: %s/initial_configuration: %s", pnh_.getNamespace().c_str(), why.c_str());
+  if (!loadSimulatorRobot("robot_sim", pnh_.getNamespace(), opt_.scenario_file, opt_.robot_file,
+                          opt_.initial_configuration, model_, q))
     return false;
-  }
   try {
     sim_ = std::make_unique<DeviceSimulator>(*model_, opt_.device);
     sim_->setConfiguration(q);
@@ -110,6 +80,7 @@ bool DeviceSimNode::init() {
   state_msg_.link_path = pty_->linkPath();
   thread_ = std::thread(&DeviceSimNode::run, this);
   timer_ = nh_.createWallTimer(ros::WallDuration(1.0 / opt_.publish_rate), &DeviceSimNode::onPublish, this);
+  std::string why;
   if (!setRealtimePriority(opt_.realtime_priority, why))
     ROS_WARN("robot_sim: realtime_priority %d not applied: %s", opt_.realtime_priority, why.c_str());
   ROS_INFO("robot_sim: %d motors, %d IMUs on %s (link %s), motor tau %.3f s, IMU noise %.1e rad", model_->numTendons(),

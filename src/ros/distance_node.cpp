@@ -10,9 +10,7 @@ namespace continuum_avoidance {
 
 DistanceNodeOptions DistanceNodeOptions::load(ParamReader& r) {
   DistanceNodeOptions o;
-  r.optionalString("scenario_file", o.scenario_file, true);
-  if (o.scenario_file.empty()) r.string("robot_file", o.robot_file);
-  else r.optionalString("robot_file", o.robot_file, true);
+  readRobotSource(r, o.scenario_file, o.robot_file);
   r.string("world_frame", o.world_frame);
   r.number("safety_margin", o.safety_margin, 0.0, 1.0, true);
   r.number("obstacle_timeout", o.obstacle_timeout, 0.0, 3600.0, true);
@@ -29,10 +27,7 @@ DistanceNode::DistanceNode(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), p
 bool DistanceNode::init() {
   ParamReader reader(ParamReader::fetch(pnh_), pnh_.getNamespace());
   opt_ = DistanceNodeOptions::load(reader);
-  if (!reader.ok()) {
-    ROS_FATAL("distance_node: invalid parameters:\n%s", reader.report().c_str());
-    return false;
-  }
+  if (!parametersValid(reader, "distance_node")) return false;
   try {
     model_ = loadNodeRobot(opt_.robot_file, opt_.scenario_file);
     data_ = std::make_unique<KinematicsData>(*model_);

@@ -10,9 +10,7 @@ namespace continuum_avoidance {
 
 KinematicsNodeOptions KinematicsNodeOptions::load(ParamReader& r) {
   KinematicsNodeOptions o;
-  r.optionalString("scenario_file", o.scenario_file, true);
-  if (o.scenario_file.empty()) r.string("robot_file", o.robot_file);
-  else r.optionalString("robot_file", o.robot_file, true);
+  readRobotSource(r, o.scenario_file, o.robot_file);
   r.string("world_frame", o.world_frame);
   r.optionalString("frame_prefix", o.frame_prefix, true);
   r.optionalNumber("marker_rate", o.marker_rate, 0.0, 1000.0, true);
@@ -27,10 +25,7 @@ KinematicsNode::KinematicsNode(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh
 bool KinematicsNode::init() {
   ParamReader reader(ParamReader::fetch(pnh_), pnh_.getNamespace());
   opt_ = KinematicsNodeOptions::load(reader);
-  if (!reader.ok()) {
-    ROS_FATAL("kinematics_node: invalid parameters:\n%s", reader.report().c_str());
-    return false;
-  }
+  if (!parametersValid(reader, "kinematics_node")) return false;
   try {
     model_ = loadNodeRobot(opt_.robot_file, opt_.scenario_file);
   } catch (const std::exception& e) {

@@ -70,10 +70,7 @@ bool MotorDriverNode::init() {
   const XmlRpc::XmlRpcValue params = ParamReader::fetch(pnh_);
   ParamReader reader(params, pnh_.getNamespace());
   opt_ = MotorDriverNodeOptions::load(reader, params);
-  if (!reader.ok()) {
-    ROS_FATAL("motor_driver_node: invalid parameters:\n%s", reader.report().c_str());
-    return false;
-  }
+  if (!parametersValid(reader, "motor_driver_node")) return false;
   // Replay interlock: a bag replay (use_sim_time) must never drive the hardware.
   bool sim_time = false;
   nh_.param("/use_sim_time", sim_time, false);

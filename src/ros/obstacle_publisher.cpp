@@ -27,10 +27,7 @@ ObstaclePublisher::ObstaclePublisher(ros::NodeHandle nh, ros::NodeHandle pnh) : 
 bool ObstaclePublisher::init() {
   ParamReader reader(ParamReader::fetch(pnh_), pnh_.getNamespace());
   opt_ = ObstaclePublisherOptions::load(reader);
-  if (!reader.ok()) {
-    ROS_FATAL("obstacle_publisher: invalid parameters:\n%s", reader.report().c_str());
-    return false;
-  }
+  if (!parametersValid(reader, "obstacle_publisher")) return false;
   try {
     if (!opt_.scenario_file.empty()) {
       obstacles_ = loadScenarioFile(resolveScenarioPath(opt_.scenario_file)).scene.obstacles;

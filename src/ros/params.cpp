@@ -7,6 +7,7 @@
 #include <ros/ros.h>
 
 #include "continuum_avoidance/core/scenario.h"
+#include "continuum_avoidance/ros/conversions.h"
 
 #include <cmath>
 #include <cstdlib>
@@ -236,6 +237,53 @@ std::string resolveScenarioPath(const std::string& name) {
 std::shared_ptr<const RobotModel> loadNodeRobot(const std::string& robot_file, const std::string& scenario_file) {
   if (!scenario_file.empty()) return loadScenarioFile(resolveScenarioPath(scenario_file)).robot;
   return std::make_shared<RobotModel>(RobotModel::fromYamlFile(robot_file));
+}
+
+void readRobotSource(ParamReader& r, std::string& scenario_file, std::string& robot_file,
+                     std::vector<double>* initial_configuration) {
+  r.optionalString("scenario_file", scenario_file, true);
+  if (scenario_file.empty()) {
+    r.string("robot_file", robot_file);
+    if (initial_configuration) r.numberList("initial_configuration", *initial_configuration);
+  } else {
+    r.optionalString("robot_file", robot_file, true);
+    if (initial_configuration && r.has("initial_configuration"))
+      r.numberList("initial_configuration", *initial_configuration);
+  }
+}
+
+bool loadSimulatorRobot(const std::string& node, const std::string& ns, const std::string& scenario_file,
+                        const std::string& robot_file, const std::vector<double>& initial_configuration,
+                        std::shared_ptr<const RobotModel>& model, Eigen::VectorXd& q) {
+  Eigen::VectorXd q0;
+  try {
+    if (!scenario_file.empty()) {
+      const Scenario s = loadScenarioFile(resolveScenarioPath(scenario_file));
+      model = s.robot;
+      q0 = s.initial_configuration;
+    } else {
+      model = loadNodeRobot(robot_file, "");
+    }
+  } catch (const std::exception& e) {
+    ROS_FATAL("%s: %s", node.c_str(), e.what());
+    return false;
+  }
+  if (!initial_configuration.empty())
+    q0 = Eigen::Map<const Eigen::VectorXd>(initial_configuration.data(), initial_configuration.size());
+  Configuration c;
+  configurationToMsg(q0, c);
+  std::string why = "needs " + std::to_string(model->numJoints()) + " numbers (theta, phi per segment)";
+  if (q0.size() != model->numJoints() || !configurationFromMsg(*model, c, q, why)) {
+    ROS_FATAL("%s: %s/initial_configuration: %s", node.c_str(), ns.c_str(), why.c_str());
+    return false;
+  }
+  return true;
+}
+
+bool parametersValid(const ParamReader& r, const std::string& node) {
+  if (r.ok()) return true;
+  ROS_FATAL("%s: invalid parameters:\n%s", node.c_str(), r.report().c_str());
+  return false;
 }
 
 YAML::Node xmlRpcToYaml(const XmlRpc::XmlRpcValue& in) {

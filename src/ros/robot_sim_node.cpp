@@ -3,21 +3,13 @@
 #include <cmath>
 
 #include "continuum_avoidance/core/kinematics.h"
-#include "continuum_avoidance/core/scenario.h"
 #include "continuum_avoidance/ros/conversions.h"
 
 namespace continuum_avoidance {
 
 RobotSimNodeOptions RobotSimNodeOptions::load(ParamReader& r) {
   RobotSimNodeOptions o;
-  r.optionalString("scenario_file", o.scenario_file, true);
-  if (o.scenario_file.empty()) {
-    r.string("robot_file", o.robot_file);
-    r.numberList("initial_configuration", o.initial_configuration);
-  } else {
-    r.optionalString("robot_file", o.robot_file, true);
-    if (r.has("initial_configuration")) r.numberList("initial_configuration", o.initial_configuration);
-  }
+  readRobotSource(r, o.scenario_file, o.robot_file, &o.initial_configuration);
   r.string("world_frame", o.world_frame);
   r.number("rate", o.rate, 0.0, 10000.0, true);
   r.number("lag_time_constant", o.lag_time_constant, 0.0, 100.0);
@@ -31,35 +23,10 @@ RobotSimNode::RobotSimNode(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), p
 bool RobotSimNode::init() {
   ParamReader reader(ParamReader::fetch(pnh_), pnh_.getNamespace());
   opt_ = RobotSimNodeOptions::load(reader);
-  if (!reader.ok()) {
-    ROS_FATAL("robot_sim_node: invalid parameters:\n%s", reader.report().c_str());
+  if (!parametersValid(reader, "robot_sim_node")) return false;
+  if (!loadSimulatorRobot("robot_sim_node", pnh_.getNamespace(), opt_.scenario_file, opt_.robot_file,
+                          opt_.initial_configuration, model_, q_))
     return false;
-  }
-  Eigen::VectorXd q0;
-  try {
-    if (!opt_.scenario_file.empty()) {
-      const Scenario s = loadScenarioFile(resolveScenarioPath(opt_.scenario_file));
-      model_ = s.robot;
-      q0 = s.initial_configuration;
-    }
-    if (!opt_.robot_file.empty() && !model_)
-      model_ = std::make_shared<RobotModel>(RobotModel::fromYamlFile(opt_.robot_file));
-  } catch (const std::exception& e) {
-    ROS_FATAL("robot_sim_node: %s", e.what());
-    return false;
-  }
-  if (!opt_.initial_configuration.empty())
-    q0 = Eigen::Map<const Eigen::VectorXd>(opt_.initial_configuration.data(), opt_.initial_configuration.size());
-  Configuration c;
-  configurationToMsg(q0, c);
-  std::string why;
-  if (q0.size() != model_->numJoints() || !configurationFromMsg(*model_, c, q_, why)) {
-    ROS_FATAL("robot_sim_node: %s/initial_configuration: %s", pnh_.getNamespace().c_str(),
-              q0.size() != model_->numJoints()
-                  ? ("needs " + std::to_string(model_->numJoints()) + " numbers (theta, phi per segment)").c_str()
-                  : why.c_str());
-    return false;
-  }
   uv_.resize(q_.size());
   thetaPhiToUV(q_, uv_);
   uv_setpoint_ = uv_;

@@ -41,11 +41,7 @@ bool sameRobot(const RobotModel& a, const RobotModel& b) {
 
 TrackerNodeOptions TrackerNodeOptions::load(ParamReader& r) {
   TrackerNodeOptions o;
-  r.optionalString("scenario_file", o.scenario_file, true);
-  if (o.scenario_file.empty())
-    r.string("robot_file", o.robot_file);
-  else
-    r.optionalString("robot_file", o.robot_file, true);
+  readRobotSource(r, o.scenario_file, o.robot_file);
   r.string("world_frame", o.world_frame);
   r.number("rate", o.rate, 0.0, 5000.0, true);
   r.optionalBoolean("step_on_target", o.step_on_target);
@@ -104,10 +100,7 @@ bool TrackerNode::makeTracker(const TrackerOptions& opt, std::string& why) {
 bool TrackerNode::init() {
   ParamReader reader(ParamReader::fetch(pnh_), pnh_.getNamespace());
   opt_ = TrackerNodeOptions::load(reader);
-  if (!reader.ok()) {
-    ROS_FATAL("tracker_node: invalid parameters:\n%s", reader.report().c_str());
-    return false;
-  }
+  if (!parametersValid(reader, "tracker_node")) return false;
   try {
     if (!opt_.scenario_file.empty()) {
       const Scenario s = loadScenarioFile(resolveScenarioPath(opt_.scenario_file));

@@ -30,10 +30,7 @@ TrajectoryPublisher::TrajectoryPublisher(ros::NodeHandle nh, ros::NodeHandle pnh
 bool TrajectoryPublisher::init() {
   ParamReader reader(ParamReader::fetch(pnh_), pnh_.getNamespace());
   opt_ = TrajectoryPublisherOptions::load(reader);
-  if (!reader.ok()) {
-    ROS_FATAL("trajectory_publisher: invalid parameters:\n%s", reader.report().c_str());
-    return false;
-  }
+  if (!parametersValid(reader, "trajectory_publisher")) return false;
   try {
     scenario_ = loadScenarioFile(resolveScenarioPath(opt_.scenario_file));
   } catch (const std::exception& e) {

@@ -177,3 +177,18 @@ def cr_cli():
     if not found:
         raise RuntimeError("cr_cli not found in the catkin workspaces (build the package first)")
     return found[0]
+
+
+def scenario_path(name):
+    """config/scenarios/NAME.yaml of the package."""
+    return os.path.join(package_dir(), "config", "scenarios", name + ".yaml")
+
+
+def load_scenario(path):
+    """A scenario file's YAML (a dict) and its Robot: the robot file it names (relative to the scenario file unless
+    absolute, default ../robot.yaml) placed at the scenario's robot_base."""
+    with open(path) as f:
+        sc = yaml.safe_load(f)
+    robot_rel = sc.get("robot", "../robot.yaml")
+    robot_file = robot_rel if robot_rel.startswith("/") else os.path.join(os.path.dirname(path), robot_rel)
+    return sc, Robot(robot_file, path)

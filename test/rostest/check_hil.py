@@ -23,6 +23,7 @@ from std_msgs.msg import Bool
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import ca_check  # noqa: E402
+from graph_util import wait_done  # noqa: E402
 from continuum_avoidance.msg import (Configuration, ControllerState, MotorDriverState,  # noqa: E402
                                      ObstacleArray, TrackingStatus)
 
@@ -74,11 +75,9 @@ class HilTest(unittest.TestCase):
         cls.settle = float(rospy.get_param("~settle", 1.0))
         cls.rms_bound = float(rospy.get_param("~rms_bound", 0.005))
         timeout = float(rospy.get_param("~timeout", 120.0))
-        cls.scenario_file = os.path.join(ca_check.package_dir(), "config", "scenarios", cls.name + ".yaml")
+        cls.scenario_file = ca_check.scenario_path(cls.name)
         cls.rec = Recorder()
-        deadline = rospy.Time.now() + rospy.Duration(timeout)
-        while not rospy.is_shutdown() and not cls.rec.done and rospy.Time.now() < deadline:
-            rospy.sleep(0.1)
+        wait_done(cls.rec, timeout)
         rospy.sleep(1.0)  # the true samples of the last steps
         with cls.rec.lock:
             cls.true = list(cls.rec.true)
@@ -86,13 +85,7 @@ class HilTest(unittest.TestCase):
             cls.obstacles = list(cls.rec.obstacles)
             cls.driver = list(cls.rec.driver)
             cls.latched = list(cls.rec.latched)
-        import yaml
-        with open(cls.scenario_file) as f:
-            sc = yaml.safe_load(f)
-        robot_rel = sc.get("robot", "../robot.yaml")
-        robot_file = robot_rel if robot_rel.startswith("/") else os.path.join(os.path.dirname(cls.scenario_file),
-                                                                              robot_rel)
-        cls.robot = ca_check.Robot(robot_file, cls.scenario_file)
+        sc, cls.robot = ca_check.load_scenario(cls.scenario_file)
         cls.margin = float(sc["safety_margin"])
         cls.dt = 1.0 / float(rospy.get_param("/tracker_node/rate"))
 

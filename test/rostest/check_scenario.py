@@ -21,6 +21,7 @@ from std_msgs.msg import Bool
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import ca_check  # noqa: E402
+from graph_util import wait_done  # noqa: E402
 from continuum_avoidance.msg import Configuration, ObstacleArray, TrackingStatus  # noqa: E402
 
 PKG = "continuum_avoidance"
@@ -60,7 +61,7 @@ class ScenarioTest(unittest.TestCase):
     def setUpClass(cls):
         rospy.init_node("check_scenario")
         cls.name = rospy.get_param("~scenario")
-        cls.scenario_file = os.path.join(ca_check.package_dir(), "config", "scenarios", cls.name + ".yaml")
+        cls.scenario_file = ca_check.scenario_path(cls.name)
         cls.cli = ca_check.cr_cli()
         timeout = float(rospy.get_param("~timeout", 240.0))
         cls.rec = Recorder()
@@ -71,21 +72,13 @@ class ScenarioTest(unittest.TestCase):
                                "--summary", cls.summary_file], stdout=subprocess.DEVNULL)
         with open(cls.summary_file) as f:
             cls.offline = json.load(f)
-        deadline = rospy.Time.now() + rospy.Duration(timeout)
-        while not rospy.is_shutdown() and not cls.rec.done and rospy.Time.now() < deadline:
-            rospy.sleep(0.1)
+        wait_done(cls.rec, timeout)
         rospy.sleep(0.2)
         with cls.rec.lock:
             cls.steps = [s for s in cls.rec.status if s.steps > 0]
             cls.setpoints = dict(cls.rec.setpoints)
             cls.obstacles = list(cls.rec.obstacles)
-        with open(cls.scenario_file) as f:
-            import yaml
-            sc = yaml.safe_load(f)
-        robot_rel = sc.get("robot", "../robot.yaml")
-        robot_file = robot_rel if robot_rel.startswith("/") else os.path.join(os.path.dirname(cls.scenario_file),
-                                                                              robot_rel)
-        cls.robot = ca_check.Robot(robot_file, cls.scenario_file)
+        _, cls.robot = ca_check.load_scenario(cls.scenario_file)
         cls.dt = 1.0 / float(rospy.get_param("/tracker_node/rate"))
         print("[%s] offline: %s" % (cls.name, json.dumps(cls.offline)))
 

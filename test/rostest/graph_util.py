@@ -116,3 +116,10 @@ def same_configuration(a, b, tol=0.0):
 
 def finite(m):
     return all(math.isfinite(v) for v in list(m.theta) + list(m.phi))
+
+
+def wait_done(rec, timeout):
+    """Waits (ROS time) until rec.done is set (trajectory_publisher/done), at most `timeout` seconds."""
+    deadline = rospy.Time.now() + rospy.Duration(timeout)
+    while not rospy.is_shutdown() and not rec.done and rospy.Time.now() < deadline:
+        rospy.sleep(0.1)

@@ -89,4 +89,22 @@ std::string packageDirectory();
 /// else from `robot_file`. Throws ConfigError naming the file, key and problem.
 std::shared_ptr<const RobotModel> loadNodeRobot(const std::string& robot_file, const std::string& scenario_file);
 
+/// \brief Reads where a node's robot comes from: `scenario_file` (optional, "" = none) and `robot_file`, required
+/// without a scenario and optional with one (the scenario brings its robot). With `initial_configuration` non-null,
+/// that list ([rad], theta/phi per segment) is likewise required without a scenario and optional with one.
+void readRobotSource(ParamReader& r, std::string& scenario_file, std::string& robot_file,
+                     std::vector<double>* initial_configuration = nullptr);
+
+/// \brief True if `r` found no problem; otherwise logs every problem at once (ROS_FATAL "<node>: invalid
+/// parameters:", one per line) and returns false, so that init() stops the node.
+bool parametersValid(const ParamReader& r, const std::string& node);
+
+/// \brief The robot and start configuration of a simulator node (robot_sim_node, robot_sim): the scenario's robot
+/// and initial configuration, or `robot_file`'s robot; a non-empty `initial_configuration` [rad] replaces the
+/// scenario's. The configuration must have theta/phi per segment within the limits. On a problem: logs it
+/// (ROS_FATAL naming `node` and the file, or `ns`/initial_configuration) and returns false.
+bool loadSimulatorRobot(const std::string& node, const std::string& ns, const std::string& scenario_file,
+                        const std::string& robot_file, const std::vector<double>& initial_configuration,
+                        std::shared_ptr<const RobotModel>& model, Eigen::VectorXd& q);
+
 }  // namespace continuum_avoidance
