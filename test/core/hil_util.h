@@ -20,6 +20,13 @@
 namespace continuum_avoidance {
 namespace test {
 
+/// \brief Bytes waiting to be read on `fd` (0 on error or for fd < 0).
+inline size_t bytesAvailable(int fd) {
+  int avail = 0;
+  if (fd < 0 || ioctl(fd, FIONREAD, &avail) != 0 || avail < 0) return 0;
+  return static_cast<size_t>(avail);
+}
+
 /// \brief Waits until `fd` has at least `n` bytes to read (at most 0.5 s): the lock step of the pty tests.
 inline void waitBytes(int fd, size_t n) {
   if (fd < 0 || n == 0) return;

@@ -68,8 +68,9 @@ class ClosedLoop : public ::testing::Test {
   void pump() {
     test::waitBytes(pty->masterFd(), serial().counters().bytes_sent - host_bytes_seen_);
     host_bytes_seen_ = serial().counters().bytes_sent;
+    const size_t unread = serial().isOpen() ? test::bytesAvailable(serial().fd()) : 0;  // see test_hil_pty.cpp
     const size_t w = pty->step(t);
-    if (serial().isOpen()) test::waitBytes(serial().fd(), w);
+    if (serial().isOpen()) test::waitBytes(serial().fd(), unread + w);
   }
   /// The measured configuration from the IMUs of the last state frame.
   bool measured(Eigen::VectorXd& q) const {

@@ -56,8 +56,12 @@ class Hil : public ::testing::Test {
   void pump() {
     waitBytes(pty->isOpen() ? pty->masterFd() : -1, serial().counters().bytes_sent - host_bytes_seen_);
     host_bytes_seen_ = serial().counters().bytes_sent;
+    // Bytes the host has not read yet (normally none) count too: waiting for `w` alone would be satisfied by an
+    // older frame still unread, and the loop would then run one frame behind from that moment on (seen under load:
+    // the 3-period bounds then measured 4).
+    const size_t unread = serial().isOpen() ? test::bytesAvailable(serial().fd()) : 0;
     const size_t w = pty->step(t);
-    if (serial().isOpen()) waitBytes(serial().fd(), w);
+    if (serial().isOpen()) waitBytes(serial().fd(), unread + w);
   }
 
   /// One control period: driver poll, controller step, command, device step.
