@@ -133,6 +133,40 @@ bool sameGeometry(const std::vector<Obstacle>& a, double ta, const std::vector<O
   return true;
 }
 
+/// Upper bound [m] on how far obstacle `o` moves during [t, t + dt] (translation only: orientations are fixed), from
+/// its motion model; the grown margin is the safety margin plus this. |v(t)| dt is not a bound when the speed changes
+/// within the period (a waypoint leg starting, an oscillation accelerating toward the body).
+double motionOverPeriod(const Obstacle& o, double t, double dt) {
+  const MotionModel& m = o.motion;
+  switch (m.type) {
+    case MotionModel::Type::None: return 0.0;
+    case MotionModel::Type::Linear: return m.velocity.norm() * dt;
+    case MotionModel::Type::Oscillate: {
+      // |A| max over x in [0, w dt] of |sin(a + x) - sin(a)|: at x = w dt or where cos(a + x) = 0.
+      const double w = 2.0 * M_PI * m.frequency, a = w * t + m.phase, span = std::abs(w) * dt;
+      if (span >= 2.0 * M_PI) return 2.0 * m.amplitude.norm();
+      const double s = w >= 0.0 ? 1.0 : -1.0;  // x runs from a toward a + s span
+      double best = std::abs(std::sin(a + s * span) - std::sin(a));
+      const double k0 = std::ceil((s > 0 ? a : a - span) / M_PI - 0.5);
+      for (double k = k0; k <= k0 + 3.0; k += 1.0) {
+        const double xk = M_PI * (k + 0.5);
+        if (xk >= std::min(a, a + s * span) && xk <= std::max(a, a + s * span))
+          best = std::max(best, std::abs(std::sin(xk) - std::sin(a)));
+      }
+      return m.amplitude.norm() * std::min(2.0, best) * (1.0 + 1e-12);
+    }
+    case MotionModel::Type::Waypoints: {
+      // Piecewise linear: |p(s) - p(t)| is convex on each leg, so its maximum is at t + dt or a waypoint inside.
+      const Eigen::Vector3d p0 = m.positionAt(o.pose.p, t);
+      double best = (m.positionAt(o.pose.p, t + dt) - p0).norm();
+      for (double tk : m.times)
+        if (tk > t && tk < t + dt) best = std::max(best, (m.positionAt(o.pose.p, tk) - p0).norm());
+      return best * (1.0 + 1e-12);
+    }
+  }
+  return o.velocityAt(t).norm() * dt;
+}
+
 /// The tracker's distance evaluator culls at the candidate cutoff beyond the margin: a culled pair reports a lower
 /// bound above it, which is all the tracker needs (it is neither a candidate nor a violation).
 DistanceOptions trackerDistanceOptions(const TrackerOptions& o) {
@@ -703,7 +737,7 @@ struct Tracker::Impl {
     // Start: every pair at the previous configuration, obstacles at t.
     obstacle_margin.resize(obs.size());
     for (size_t o = 0; o < obs.size(); ++o)
-      obstacle_margin[o] = opt.safety_margin + obs[o].velocityAt(time).norm() * opt.dt;
+      obstacle_margin[o] = opt.safety_margin + motionOverPeriod(obs[o], time, opt.dt);
     placeBody(x_prev.data(), false, true);
     if (!(reuse_valid && sameGeometry(obs, time, reuse_obstacles, reuse_time)))
       dist.allPairs(model, data, obs, time, false, Chart::UV, all);
