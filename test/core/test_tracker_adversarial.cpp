@@ -12,6 +12,7 @@
 #include <random>
 
 #include "continuum_avoidance/core/distance.h"
+#include "continuum_avoidance/core/piece_motion.h"
 #include "continuum_avoidance/core/tracker.h"
 #include "exact_checker.h"
 #include "test_util.h"
@@ -300,4 +301,73 @@ TEST(TrackerAdversarial, GrownMarginCoversTheObstacleMotionOverThePeriod) {
     EXPECT_EQ(short_of_next, 0) << ball.name << ": worst cover clearance one period later " << worst;
     EXPECT_EQ(recovering, 0) << ball.name;
   }
+}
+
+// The piece-displacement bound of the post-check far from where test_piece_motion samples it: steps up to 1 rad per
+// coordinate, bends up to theta_max (the grown radius changes most), 2 pieces per segment, near-straight segments
+// whose phi swings (the cross-section frames turn). No vertex, and no convex combination of the vertices (any point
+// of the hull, matched with the same combination at the other configuration), moves by more than the bound, and no
+// signed distance to a random part drops by more than it (in both directions).
+TEST(TrackerAdversarial, PieceDisplacementBoundHoldsForLargeStepsAndCoarseCovers) {
+  const RobotModel model = test::prototype();
+  std::mt19937 rng(3);
+  int checked = 0, pairs = 0;
+  for (int k : {2, 3}) {
+    DistanceOptions dopt;
+    dopt.pieces_per_segment = k;
+    dopt.broad_phase_cutoff = 1e9;
+    DistanceEvaluator da(model, dopt), db(model, dopt);
+    KinematicsData ka(model), kb(model);
+    for (int trial = 0; trial < 200; ++trial) {
+      Eigen::VectorXd qa = test::randomConfiguration(model, rng, 0.2), a(6), b(6);
+      if (trial % 3 == 0) qa[2 * (trial % model.numSegments())] = model.segment(0).theta_max;
+      thetaPhiToUV(qa, a);
+      const double step = trial % 2 ? 1.0 : 1e-3;
+      b = a;
+      for (int j = 0; j < 6; ++j) b[j] += test::uniform(rng, -step, step);
+      for (int s = 0; s < model.numSegments(); ++s) {
+        const double th = std::hypot(b[2 * s], b[2 * s + 1]), tm = model.segment(s).theta_max;
+        if (th > tm) b.segment(2 * s, 2) *= tm / th;
+      }
+      forwardKinematicsUV(model, ka, a, false);
+      forwardKinematicsUV(model, kb, b, false);
+      da.setConfiguration(model, ka);
+      db.setConfiguration(model, kb);
+      for (int i = 0; i < da.numPieces(); ++i) {
+        const BodyPiece &pa = da.cover().piece(i), &pb = db.cover().piece(i);
+        const double bound = pieceDisplacementBound(pa, pb);
+        const PieceShape sa = da.cover().shape(i), sb = db.cover().shape(i);
+        // A random convex combination of a's vertices vs the same combination of b's.
+        Eigen::Vector3d xa = Eigen::Vector3d::Zero(), xb = Eigen::Vector3d::Zero();
+        double wsum = 0.0;
+        for (int id = 0; id < 2 * sa.m; ++id) {
+          const double w = test::uniform(rng, 0.0, 1.0);
+          xa += w * sa.vertex(id);
+          xb += w * sb.vertex(id);
+          wsum += w;
+          ASSERT_LE((sb.vertex(id) - sa.vertex(id)).norm(), bound) << "k " << k << " trial " << trial << " piece " << i;
+        }
+        ASSERT_LE((xb - xa).norm() / wsum, bound * (1 + 1e-12)) << "k " << k << " trial " << trial;
+        ++checked;
+      }
+      // Signed distances to a part near a random piece.
+      const int i = std::uniform_int_distribution<int>(0, da.numPieces() - 1)(rng);
+      Obstacle o;
+      o.name = "o";
+      o.parts.push_back(randomShape(rng, 0.05));
+      o.pose.p = da.cover().piece(i).sphere_c + test::randomVector(rng, 0.08);
+      const std::vector<Obstacle> obs = {o};
+      PairDistance ra, rb;
+      da.pairDistance(model, ka, i, obs, 0, 0, 0.0, false, Chart::UV, ra);
+      db.pairDistance(model, kb, i, obs, 0, 0, 0.0, false, Chart::UV, rb);
+      if (!ra.trusted || !rb.trusted) continue;
+      const double tol = ra.distance > 0.0 && rb.distance > 0.0 ? 1e-8 : 2e-6;
+      const double bound = pieceDisplacementBound(da.cover().piece(i), db.cover().piece(i));
+      EXPECT_GE(rb.distance, ra.distance - bound - tol) << "k " << k << " trial " << trial;
+      EXPECT_GE(ra.distance, rb.distance - pieceDisplacementBound(db.cover().piece(i), da.cover().piece(i)) - tol);
+      ++pairs;
+    }
+  }
+  EXPECT_GT(checked, 1000);
+  EXPECT_GT(pairs, 200);
 }
