@@ -588,7 +588,7 @@ struct Tracker::Impl {
     for (int i = 0; i < cv.numPieces(); ++i) piece_motion[i] = pieceDisplacementBound(start_pieces[i], cv.piece(i));
   }
 
-  /// Independent post-check of a configuration: finite, bounds, limits, tip speed, stroke, and the clearance of
+  /// Independent post-check of a configuration: finite, bounds, limits, tip speed, region, stroke, and the clearance of
   /// every pair against requiredForPair(). Clearance, pair by pair (all pairs, obstacles at t):
   /// - a candidate whose distance the solver's last evaluation computed at exactly x: that value (the same query);
   /// - a pair proved clear without a query: its start distance (a lower bound) minus the bound on how far its piece
@@ -622,6 +622,14 @@ struct Tracker::Impl {
     if ((p - tip_prev).norm() > opt.max_tip_speed * opt.dt * (1.0 + 1e-6) + 1e-9) {
       ck.why = "tip speed limit violated";
       return ck;
+    }
+    if (mode == Mode::Region) {
+      // The region is a hard constraint of the NLP (the tip starts in it: else the step runs in point mode).
+      Eigen::Vector3d diff;
+      if (boxDistance(region, p, diff) > 1e-9) {
+        ck.why = "tip outside the region";
+        return ck;
+      }
     }
     if (opt.tendon_stroke > 0.0) {
       const Eigen::VectorXd l = tendons.uvMatrix() * xv;

@@ -30,7 +30,8 @@ ConvexPart randomShape(std::mt19937& rng, double scale) {
       break;
     case 1:
       p.type = ShapeType::Box;
-      p.size = Eigen::Vector3d(test::uniform(rng, 0.1, 1.5), test::uniform(rng, 0.1, 1.5), test::uniform(rng, 0.1, 1.5)) * scale;
+      p.size = scale * Eigen::Vector3d(test::uniform(rng, 0.1, 1.5), test::uniform(rng, 0.1, 1.5),
+                                       test::uniform(rng, 0.1, 1.5));
       break;
     case 2:
       p.type = ShapeType::Cylinder;
@@ -81,8 +82,8 @@ Obstacle randomObstacle(std::mt19937& rng, const Eigen::Vector3d& near, const Ei
 
 /// Minimum cover clearance over every (piece, part) pair by the narrow phase (no broad phase): an independent
 /// evaluator (its own cover and GJK state).
-double coverMin(const RobotModel& model, DistanceEvaluator& ev, const Eigen::VectorXd& q, const std::vector<Obstacle>& obs,
-                double t) {
+double coverMin(const RobotModel& model, DistanceEvaluator& ev, const Eigen::VectorXd& q,
+                const std::vector<Obstacle>& obs, double t) {
   KinematicsData kd(model);
   forwardKinematics(model, kd, q, false);
   ev.setConfiguration(model, kd);
@@ -133,7 +134,8 @@ Stats randomRun(unsigned seed, int steps) {
     const double s = test::uniform(rng, 0.0, model.totalLength());
     const Frame F = frameAt(model, kd, s);
     const Eigen::Vector3d dir = test::randomVector(rng, 1.0).normalized();
-    Obstacle o = randomObstacle(rng, F.p + dir * test::uniform(rng, 0.06, 0.15), F.p, 0.6, static_cast<int>(obs.size()));
+    const Eigen::Vector3d at = F.p + dir * test::uniform(rng, 0.06, 0.15);
+    Obstacle o = randomObstacle(rng, at, F.p, 0.6, static_cast<int>(obs.size()));
     std::vector<Obstacle> one = {o};
     if (test::exactMinClearance(model, q, one, 0.0, 0.002) > opt.safety_margin + 0.01) obs.push_back(o);
   }
@@ -370,4 +372,37 @@ TEST(TrackerAdversarial, PieceDisplacementBoundHoldsForLargeStepsAndCoarseCovers
   }
   EXPECT_GT(checked, 1000);
   EXPECT_GT(pairs, 200);
+}
+
+namespace {
+/// Reports SUCCESS at a small move that is within every bound and limit but takes the tip out of a small region.
+class RegionEscapingSolver : public NlpSolver {
+ public:
+  NlpCode solve(const NlpProblem& p, std::vector<double>& x, double& f) override {
+    x[0] = std::min(p.upper[0], x[0] + 0.005);  // ~2 mm at the tip (the tip-speed bound is 5 mm)
+    f = 0.0;
+    return NlpCode::SUCCESS;
+  }
+};
+}  // namespace
+
+// Region mode: the region is a hard constraint of the NLP; a solver's "success" outside it must not be accepted.
+TEST(TrackerAdversarial, RegionModeRejectsASolverResultOutsideTheRegion) {
+  const RobotModel model = test::prototype();
+  TrackerOptions opt;
+  Tracker tr(model, opt);
+  Eigen::VectorXd q(6);
+  q << 0.3, 0.0, 0.3, 0.0, 0.3, 0.0;
+  tr.reset(q);
+  KinematicsData kd(model);
+  forwardKinematics(model, kd, q, false);
+  Region region;
+  region.center = kd.tip().p;
+  region.size = Eigen::Vector3d(0.002, 0.002, 0.002);
+  tr.setSolver(std::make_shared<RegionEscapingSolver>());
+  const StepResult r = tr.stepRegion(region, {}, 0.01);
+  forwardKinematics(model, kd, r.q, false);
+  const Eigen::Vector3d lo = region.center - 0.5 * region.size, hi = region.center + 0.5 * region.size;
+  const Eigen::Vector3d out = (kd.tip().p - kd.tip().p.cwiseMax(lo).cwiseMin(hi));
+  EXPECT_LE(out.norm(), 1e-9) << trackStatusName(r.status) << ": " << r.message << "; tip " << kd.tip().p.transpose();
 }
