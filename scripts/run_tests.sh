@@ -27,6 +27,9 @@ echo "[test] ASan + UBSan build of the core gtests; log: $WS_DIR/asan.log"
 GTEST_FILTER="${CA_SAN_GTEST_FILTER:--TrackerTest.MovingObstacleNeverEntersTheMargin:Shipped/ShippedScenario.TrackingStepsAreWithinATenthOfAMillimetre/*}" \
   bash "$REPO_DIR/scripts/run_sanitized_tests.sh" > "$WS_DIR/asan.log" 2>&1
 asan_rc=$?
+echo "[test] ASan + UBSan build of the ROS-layer gtests; log: $WS_DIR/asan_ros.log"
+bash "$REPO_DIR/scripts/run_sanitized_ros_tests.sh" > "$WS_DIR/asan_ros.log" 2>&1
+asan_ros_rc=$?
 set -e
 extra_rc=0
 if [ $fuzz_rc -eq 0 ]; then
@@ -42,6 +45,13 @@ else
   echo "[test] asan+ubsan: FAILED (exit $asan_rc); last lines of $WS_DIR/asan.log:" >&2
   grep -E "Failed|FAILED|ERROR|runtime error|AddressSanitizer" "$WS_DIR/asan.log" | head -20 >&2 || true
   tail -10 "$WS_DIR/asan.log" >&2
+  extra_rc=1
+fi
+if [ $asan_ros_rc -eq 0 ]; then
+  echo "[test] asan+ubsan ROS layer: $(grep -E 'gtest binaries passed' "$WS_DIR/asan_ros.log" | tail -1)"
+else
+  echo "[test] asan+ubsan ROS layer: FAILED (exit $asan_ros_rc); last lines of $WS_DIR/asan_ros.log:" >&2
+  tail -20 "$WS_DIR/asan_ros.log" >&2
   extra_rc=1
 fi
 ca_source_workspace
