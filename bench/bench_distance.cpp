@@ -14,6 +14,7 @@
 #include "continuum_avoidance/core/body_cover.h"
 #include "continuum_avoidance/core/distance.h"
 #include "continuum_avoidance/core/gjk.h"
+#include "continuum_avoidance/core/tracker.h"
 #include "continuum_avoidance/core/part_shape.h"
 #ifdef CA_HAVE_FCL
 #include "../test/core/fcl_util.h"
@@ -308,8 +309,15 @@ int main(int argc, char** argv) {
     benchmark::RegisterBenchmark("SetConfiguration", BM_SetConfiguration)->Args({km.first, km.second});
   }
   const int def_cut = static_cast<int>(std::lround(1e3 * def.broad_phase_cutoff));  // [mm]
+  // The tracker's own cut-off: min(broad_phase_cutoff, safety_margin + candidate_cutoff + 0.005) with the shipped
+  // defaults (tracker.cpp), 25 mm for the 5 mm margin of every shipped scenario.
+  const TrackerOptions tdef;
+  const int trk_cut = static_cast<int>(std::lround(
+      1e3 * std::min(tdef.distance.broad_phase_cutoff, tdef.safety_margin + tdef.candidate_cutoff + 0.005)));
   std::vector<int> cuts = {100, 50, 30, 20, 10};
-  if (std::find(cuts.begin(), cuts.end(), def_cut) == cuts.end()) cuts.insert(cuts.begin() + 2, def_cut);
+  for (int c : {def_cut, trk_cut})
+    if (std::find(cuts.begin(), cuts.end(), c) == cuts.end()) cuts.push_back(c);
+  std::sort(cuts.rbegin(), cuts.rend());
   for (int cut : cuts) {
     if (cut != 100)
       benchmark::RegisterBenchmark("FullBody3Obstacles", BM_FullBody3Obstacles)->Args({K, M, cut, 0})->Unit(benchmark::kMicrosecond);
@@ -342,7 +350,7 @@ int main(int argc, char** argv) {
                 1e3 * measuredOverApproximation(km.first, km.second), get("Pair/0/0" + a), get("Pair/1/0" + a),
                 get("FullBody3Obstacles" + a + "/100/0") * 1e-3, get("SetConfiguration" + a));
   }
-  std::printf("\nFull body (FK + pieces + all pairs with broad phase + gradients) vs 3 obstacles with 5-40 mm clearance, k = %d, m = %d, CPU us (default cutoff %d mm)\n", K, M, def_cut);
+  std::printf("\nFull body (FK + pieces + all pairs with broad phase + gradients) vs 3 obstacles with 5-40 mm clearance, k = %d, m = %d, CPU us (DistanceOptions default cutoff %d mm; the tracker's %d mm)\n", K, M, def_cut, trk_cut);
   std::printf("%12s %14s %18s %14s\n", "cutoff_mm", "random_us", "tracking_warm_us", "narrow_pairs");
   for (int cut : cuts) {
     const std::string a = "FullBody3Obstacles/" + std::to_string(K) + "/" + std::to_string(M) + "/" + std::to_string(cut);
