@@ -17,8 +17,10 @@ DistanceNodeOptions DistanceNodeOptions::load(ParamReader& r) {
   r.optionalNumber("max_rate", o.max_rate, 0.0, 10000.0, true);
   r.optionalInteger("pieces_per_segment", o.distance.pieces_per_segment, 1, 1000);
   r.optionalNumber("broad_phase_cutoff", o.distance.broad_phase_cutoff, 0.0, 100.0, true);
+  o.distance.warm_start = false;  // the node's default: /clearances a pure function of its inputs (replay equals record)
+  r.optionalBoolean("warm_start", o.distance.warm_start);
   r.checkKnownKeys({"robot_file", "scenario_file", "world_frame", "safety_margin", "obstacle_timeout", "max_rate",
-                    "pieces_per_segment", "broad_phase_cutoff"});
+                    "pieces_per_segment", "broad_phase_cutoff", "warm_start"});
   return o;
 }
 

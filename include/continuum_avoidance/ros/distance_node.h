@@ -32,7 +32,7 @@ struct DistanceNodeOptions {
   double safety_margin = 0.005;   ///< [m] for the colours of the witness lines only; required
   double obstacle_timeout = 0.5;  ///< [s] obstacles older than this are not used; required
   double max_rate = 100.0;        ///< [Hz] at most this many clearance arrays per second
-  DistanceOptions distance;       ///< pieces_per_segment, broad_phase_cutoff [m]
+  DistanceOptions distance;       ///< pieces_per_segment, broad_phase_cutoff [m], warm_start (node default: false)
 
   static DistanceNodeOptions load(ParamReader& reader);
 };
