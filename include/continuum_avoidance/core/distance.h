@@ -36,7 +36,8 @@ struct DistanceOptions {
   int polygon_sides = 24;          ///< sides m of each piece's end polygons (>= 3); default chosen from bench_distance
                                    ///< (k = 12, m = 24: the cover exceeds the exact tube by <= 0.80 mm at theta = 2)
   double broad_phase_cutoff = 0.04; ///< [m] pairs whose bounding spheres, or piece capsule, are farther apart than
-                                   ///< this are culled (default: the tracker's own cull distance at its defaults)
+                                   ///< this are culled (the tracker culls at min(this, margin + candidate_cutoff
+                                   ///< + 5 mm): 0.025 m at its defaults)
   int max_iterations = 64;         ///< GJK iteration cap
   double tolerance = 1e-9;         ///< [m] GJK convergence tolerance on the distance
   /// Per-pair warm start across queries: the evaluator keeps, for every (piece, obstacle, part), the search
