@@ -7,6 +7,10 @@ step_on_target: true        # optional; a new target triggers a step at once, so
                             # time, not up to a period; the timer keeps the rate when targets stop (default: true)
 realtime_priority: 0        # optional; SCHED_FIFO priority 1-99 of the node's threads (needs root or CAP_SYS_NICE;
                             # refused: a warning, normal scheduling), 0 = normal scheduling (default: 0)
+cpu_dma_latency: -1         # optional; us, CPU wake-up latency requested from the kernel (/dev/cpu_dma_latency,
+                            # PM QoS, system-wide) while the node runs: 0 = idle CPUs poll instead of halting (on a
+                            # virtual machine a halted vCPU can take milliseconds to wake); needs root, refused: a
+                            # warning; -1 = no request (default: -1)
 target_timeout: 0.2         # s, a target older than this (receipt time): HOLD, "stale target" (default: 0.2)
 obstacle_timeout: 0.5       # s, an obstacle array older than this: HOLD, "stale obstacles" (default: 0.5)
 configuration_timeout: 0.2  # s, a measured configuration older than this: HOLD, then restart from the measured

@@ -16,7 +16,7 @@ Starts sim.launch headless on its own ROS master, warms up, then records every T
   - the gaps longer than 1.5 periods, and the machine baseline: cyclictest (rt-tests) for the same duration and period
     before the run, which shows how often this machine fails to wake even a bare realtime thread in time.
 usage: scripts/bench_tracker_node.py [--rate HZ] [--duration S] [--warmup S] [--scenario NAME] [--realtime-priority P]
-                                     [--no-baseline]
+                                     [--cpu-dma-latency US] [--no-baseline] [--dump FILE]
 """
 import argparse
 import math
@@ -47,12 +47,14 @@ def free_port():
     return p
 
 
-def machine_baseline(period, duration, priority):
+def machine_baseline(period, duration, priority, cpu_latency):
     """Wake-up latency of a bare periodic SCHED_FIFO thread (cyclictest, rt-tests) on this machine, with nothing
     else of ours running: the floor under any missed-cycle count (a virtual machine's stalls show here)."""
     try:
+        # cyclictest requests a 0 us CPU wake-up latency unless --laptop; match the tracker's setting.
+        power = [] if cpu_latency == 0 else ["--laptop"]
         out = subprocess.run(["cyclictest", "-m", "-q", "-p", str(priority), "-i", str(int(period * 1e6)), "-t", "1",
-                              "-D", str(int(duration)), "-h", "200000"], capture_output=True, text=True,
+                              "-D", str(int(duration)), "-h", "200000"] + power, capture_output=True, text=True,
                              timeout=duration + 30).stdout
     except (OSError, subprocess.TimeoutExpired) as e:
         return "not measured (%s)" % e
@@ -67,8 +69,10 @@ def machine_baseline(period, duration, priority):
             f = line.split()
             if len(f) >= 2 and int(f[0]) >= period * 1e6:
                 late += int(f[1])
-    return ("cyclictest, SCHED_FIFO %d, %.0f us period, %.0f s, idle: %d wake-ups of %d later than one period, "
-            "max wake-up latency %.0f us" % (priority, period * 1e6, duration, late, total, mx))
+    return ("cyclictest, SCHED_FIFO %d, %.0f us period, %.0f s, %s, idle: %d wake-ups of %d later than one period, "
+            "max wake-up latency %.0f us" % (priority, period * 1e6, duration,
+                                             "cpu_dma_latency 0 us" if cpu_latency == 0 else "--laptop (no latency request)",
+                                             late, total, mx))
 
 
 def main():
@@ -81,12 +85,19 @@ def main():
                     help="skip the machine baseline (cyclictest for the same duration and period before the run)")
     ap.add_argument("--realtime-priority", type=int, default=20,
                     help="SCHED_FIFO priority of tracker_node, as on the robot (0: normal scheduling)")
+    ap.add_argument("--cpu-dma-latency", type=int, default=0,
+                    help="us, CPU wake-up latency tracker_node requests (/dev/cpu_dma_latency) as on the robot; 0: "
+                         "idle CPUs poll, as cyclictest does for the baseline; -1: no request")
+    ap.add_argument("--dump", metavar="FILE",
+                    help="also write every recorded status as CSV (receipt time, stamp, latency_us, target_stamp, "
+                         "solve_time_us, status, steps) to FILE, to study the gaps")
     a = ap.parse_args()
     here = os.path.dirname(os.path.abspath(__file__))
     with open(os.path.join(here, "..", "config", "tracker_node.yaml")) as f:
         cfg = yaml.safe_load(f)
     period = 1.0 / a.rate
-    baseline = None if a.no_baseline else machine_baseline(period, a.duration, max(1, a.realtime_priority))
+    baseline = None if a.no_baseline else machine_baseline(period, a.duration, max(1, a.realtime_priority),
+                                                           a.cpu_dma_latency)
     cfg["max_time"] = min(cfg["max_time"], 0.75 * period)  # the solver budget must fit in the period
     tmp = tempfile.NamedTemporaryFile("w", suffix=".yaml", delete=False)
     yaml.safe_dump(cfg, tmp)
@@ -97,7 +108,8 @@ def main():
     sim = subprocess.Popen(["roslaunch", "-p", str(port), "continuum_avoidance", "sim.launch", "rviz:=false",
                             "loop:=true", "scenario:=" + a.scenario, "tracker_rate:=%g" % a.rate,
                             "target_rate:=%g" % a.rate, "tracker_config:=" + tmp.name,
-                            "tracker_realtime_priority:=%d" % a.realtime_priority],
+                            "tracker_realtime_priority:=%d" % a.realtime_priority,
+                            "tracker_cpu_dma_latency:=%d" % a.cpu_dma_latency],
                            stdout=log, stderr=subprocess.STDOUT, preexec_fn=os.setsid)
     try:
         import rospy
@@ -130,6 +142,11 @@ def main():
         except subprocess.TimeoutExpired:
             os.killpg(sim.pid, signal.SIGKILL)
         os.unlink(tmp.name)
+    if a.dump:
+        with open(a.dump, "w") as f:
+            f.write("received,stamp,latency_us,target_stamp,solve_time_us,status,steps\n")
+            for r in rows:
+                f.write("%.6f,%.6f,%.1f,%.6f,%.1f,%s,%d\n" % r)
     steps = [r for r in rows if r[6] > 0]
     if len(steps) < 2:
         print("no tracker steps recorded (see %s)" % log.name, file=sys.stderr)
@@ -155,7 +172,8 @@ def main():
     for r in steps:
         statuses[r[5]] = statuses.get(r[5], 0) + 1
     print("tracker_node benchmark: scenario %s, rate %g Hz (targets and robot simulator at the same rate), %.1f s, "
-          "tracker SCHED_FIFO priority %d" % (a.scenario, a.rate, t1 - t0, a.realtime_priority))
+          "tracker SCHED_FIFO priority %d, cpu_dma_latency %d us" % (a.scenario, a.rate, t1 - t0, a.realtime_priority,
+                                                                       a.cpu_dma_latency))
     nsteps = steps[-1][6] - steps[0][6] + 1
     print("  steps %d over %.2f s: sustained rate %.1f Hz; cycles expected %d; missed cycles %d; longest gap "
           "between consecutive steps %.2f ms; target-triggered steps %d, timer steps %d; statuses not received "

@@ -1,9 +1,12 @@
 #include "continuum_avoidance/ros/realtime.h"
 
 #include <dirent.h>
+#include <fcntl.h>
 #include <sched.h>
+#include <unistd.h>
 
 #include <cerrno>
+#include <cstdint>
 #include <cstdlib>
 #include <cstring>
 
@@ -29,6 +32,32 @@ bool setRealtimePriority(int priority, std::string& why) {
   }
   closedir(d);
   return ok;
+}
+
+CpuLatencyRequest::~CpuLatencyRequest() { release(); }
+
+void CpuLatencyRequest::release() {
+  if (fd_ >= 0) ::close(fd_);  // closing the file withdraws the request
+  fd_ = -1;
+}
+
+bool CpuLatencyRequest::request(int max_latency_us, std::string& why, const std::string& device) {
+  release();
+  if (max_latency_us < 0) return true;
+  const int fd = ::open(device.c_str(), O_WRONLY | O_CLOEXEC);
+  if (fd < 0) {
+    why = "cannot open " + device + ": " + std::strerror(errno);
+    return false;
+  }
+  // The device takes the value as a binary 32-bit integer [us]; the request lasts while the file is open.
+  const std::int32_t v = max_latency_us;
+  if (::write(fd, &v, sizeof(v)) != static_cast<ssize_t>(sizeof(v))) {
+    why = "cannot write " + std::to_string(max_latency_us) + " us to " + device + ": " + std::strerror(errno);
+    ::close(fd);
+    return false;
+  }
+  fd_ = fd;
+  return true;
 }
 
 }  // namespace continuum_avoidance

@@ -46,6 +46,7 @@ TrackerNodeOptions TrackerNodeOptions::load(ParamReader& r) {
   r.number("rate", o.rate, 0.0, 5000.0, true);
   r.optionalBoolean("step_on_target", o.step_on_target);
   r.optionalInteger("realtime_priority", o.realtime_priority, 0, 99);
+  r.optionalInteger("cpu_dma_latency", o.cpu_dma_latency, -1, 1000000);
   r.number("target_timeout", o.target_timeout, 0.0, 3600.0, true);
   r.number("obstacle_timeout", o.obstacle_timeout, 0.0, 3600.0, true);
   r.number("configuration_timeout", o.configuration_timeout, 0.0, 3600.0, true);
@@ -63,8 +64,8 @@ TrackerNodeOptions TrackerNodeOptions::load(ParamReader& r) {
   r.optionalNumber("broad_phase_cutoff", t.distance.broad_phase_cutoff, 0.0, 100.0, true);
   r.optionalNumber("candidate_cutoff", t.candidate_cutoff, 0.0, 1.0);
   r.optionalInteger("max_resolves", t.max_resolves, 0, 100);
-  r.checkKnownKeys({"robot_file", "scenario_file", "world_frame", "rate", "step_on_target", "realtime_priority", "target_timeout",
-                    "obstacle_timeout", "configuration_timeout", "resync_threshold", "safety_margin", "max_step",
+  r.checkKnownKeys({"robot_file", "scenario_file", "world_frame", "rate", "step_on_target", "realtime_priority", "cpu_dma_latency",
+                    "target_timeout", "obstacle_timeout", "configuration_timeout", "resync_threshold", "safety_margin", "max_step",
                     "max_tip_speed", "tracking_tolerance", "regularization", "max_evaluations", "max_time",
                     "tendon_stroke", "pieces_per_segment", "broad_phase_cutoff", "candidate_cutoff",
                     "max_resolves"});
@@ -142,10 +143,14 @@ bool TrackerNode::init() {
   updater_ = std::make_unique<diagnostic_updater::Updater>(nh_, pnh_);
   updater_->setHardwareID("continuum_avoidance_tracker");
   updater_->add("tracker", this, &TrackerNode::diagnose);
-  timer_ = nh_.createTimer(ros::Duration(1.0 / opt_.rate), &TrackerNode::onTimer, this);
+  // With step_on_target the timer is a watchdog polled kTimerPollsPerPeriod times a period (see onTimer).
+  const double polls = opt_.step_on_target ? kTimerPollsPerPeriod : 1.0;
+  timer_ = nh_.createTimer(ros::Duration(1.0 / (polls * opt_.rate)), &TrackerNode::onTimer, this);
   // Last, so that every thread is included (roscpp's timer thread starts with the first timer).
   if (!setRealtimePriority(opt_.realtime_priority, why))
     ROS_WARN("tracker_node: realtime_priority %d not applied: %s", opt_.realtime_priority, why.c_str());
+  if (!cpu_latency_.request(opt_.cpu_dma_latency, why))
+    ROS_WARN("tracker_node: cpu_dma_latency %d us not applied: %s", opt_.cpu_dma_latency, why.c_str());
   ROS_INFO("tracker_node: %.0f Hz, margin %.4f m, timeouts target %.2f s, obstacles %.2f s, configuration %.2f s",
            opt_.rate, opt_.tracker.safety_margin, opt_.target_timeout, opt_.obstacle_timeout,
            opt_.configuration_timeout);
@@ -222,12 +227,24 @@ void TrackerNode::onMeasured(const Configuration::ConstPtr& msg) {
   have_measured_ = true;
 }
 
-void TrackerNode::onTimer(const ros::TimerEvent&) {
-  if (opt_.step_on_target && stepped_since_tick_) {
-    stepped_since_tick_ = false;
+void TrackerNode::onTimer(const ros::TimerEvent& e) {
+  const ros::Time now = ros::Time::now();
+  if (opt_.step_on_target) {
+    // A watchdog: step only when no step is due from a target. After a target's step the next is due from the timer
+    // kTargetSlack periods late (a target a little late still triggers its own step, and a timer step does not run
+    // just before it); after a timer step, one period later on the timer's grid. So steps keep the rate when targets
+    // stop or come late, never leave a gap longer than (1 + kTargetSlack + 1 / kTimerPollsPerPeriod) periods, and
+    // on-time targets are never doubled by timer steps. A clock that went backwards (bag loop) steps at once.
+    if (!next_timer_step_.isZero() && now < next_timer_step_ && now >= last_step_) return;
+    step(now, false, Clock::time_point());
+    // The next timer step one period on, on the timer's grid; a tick that came late (the process was not scheduled)
+    // restarts the grid from now rather than catching up with back-to-back steps.
+    const double poll = 1.0 / (kTimerPollsPerPeriod * opt_.rate);
+    const ros::Time base = (now - e.current_expected).toSec() > 0.5 * poll ? now : e.current_expected;
+    next_timer_step_ = base + ros::Duration(1.0 / opt_.rate - 0.5 * poll);
     return;
   }
-  step(ros::Time::now(), false, Clock::time_point());
+  step(now, false, Clock::time_point());
 }
 
 void TrackerNode::resetState(const char* why) {
@@ -242,7 +259,8 @@ void TrackerNode::resetState(const char* why) {
 void TrackerNode::step(const ros::Time& now, bool triggered_by_target, Clock::time_point arrival) {
   if (now.isZero()) return;  // use_sim_time and no clock yet
   if (jump_.jumpedBack(now)) resetState("time jumped backward");
-  stepped_since_tick_ = triggered_by_target;
+  last_step_ = now;
+  if (triggered_by_target) next_timer_step_ = now + ros::Duration((1.0 + kTargetSlack) / opt_.rate);
 
   auto age = [&](bool have, const ros::Time& t) { return have ? (now - t).toSec() : kInf; };
   const double target_age = age(have_target_, target_received_);
@@ -382,6 +400,7 @@ void TrackerNode::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) {
   stat.add("safety margin [m]", status_.safety_margin);
   stat.add("solve time [us]", status_.solve_time_us);
   stat.add("rate [Hz]", opt_.rate);
+  stat.add("cpu_dma_latency request [us]", cpu_latency_.held() ? std::to_string(opt_.cpu_dma_latency) : "none");
 }
 
 bool TrackerNode::onSolveIk(SolveIk::Request& req, SolveIk::Response& res) {

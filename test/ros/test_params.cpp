@@ -37,6 +37,28 @@ TEST(Params, GoodTrackerSetLoads) {
   EXPECT_DOUBLE_EQ(o.tracker.dt, 0.01);
   EXPECT_DOUBLE_EQ(o.tracker.safety_margin, 0.005);
   EXPECT_TRUE(o.step_on_target);
+  EXPECT_EQ(o.cpu_dma_latency, -1);  // optional: no CPU wake-up latency request unless asked
+}
+
+TEST(Params, CpuDmaLatencyRange) {
+  for (const int v : {-1, 0, 50}) {
+    XmlRpc::XmlRpcValue p = goodTracker();
+    p["cpu_dma_latency"] = v;
+    ParamReader r(p, "/t");
+    EXPECT_EQ(TrackerNodeOptions::load(r).cpu_dma_latency, v);
+    EXPECT_TRUE(r.ok()) << r.report();
+  }
+  XmlRpc::XmlRpcValue p = goodTracker();
+  p["cpu_dma_latency"] = -2;
+  ParamReader r(p, "/t");
+  TrackerNodeOptions::load(r);
+  EXPECT_FALSE(r.ok());
+  EXPECT_TRUE(mentions(r, "/t/cpu_dma_latency: must be")) << r.report();
+  XmlRpc::XmlRpcValue q = goodTracker();
+  q["cpu_dma_latency"] = "poll";
+  ParamReader r2(q, "/t");
+  TrackerNodeOptions::load(r2);
+  EXPECT_TRUE(mentions(r2, "/t/cpu_dma_latency: must be an integer")) << r2.report();
 }
 
 TEST(Params, EveryProblemIsNamedAtOnce) {

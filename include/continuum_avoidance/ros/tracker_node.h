@@ -8,8 +8,9 @@
 /// text) and `/diagnostics`. Services `solve_ik` (SolveIk) and `load_scenario` (LoadScenario).
 ///
 /// Timing: a timer at `rate` [Hz] runs a control step in every period. With `step_on_target` (default), a new
-/// target also triggers a step at once (so the latency from a target to its setpoint is the solve time, not up to a
-/// period), and the next timer tick is skipped if a step already ran since the previous tick.
+/// target triggers a step at once (so the latency from a target to its setpoint is the solve time, not up to a
+/// period) and the timer becomes a watchdog, polled 4 times a period: it steps only when no target stepped for 1.2
+/// periods (then every period on its grid until targets resume), so no gap between steps exceeds 1.45 periods.
 ///
 /// Safety: nothing moves until a measured configuration, a valid target and a valid obstacle array have arrived.
 /// A target older than `target_timeout`, obstacles older than `obstacle_timeout` or a measured configuration older
@@ -38,6 +39,7 @@
 
 #include "continuum_avoidance/core/tracker.h"
 #include "continuum_avoidance/ros/params.h"
+#include "continuum_avoidance/ros/realtime.h"
 #include "continuum_avoidance/ros/time_jump.h"
 
 namespace continuum_avoidance {
@@ -49,6 +51,7 @@ struct TrackerNodeOptions {
   double rate = 100.0;              ///< [Hz] control rate; the tracker's dt is 1 / rate
   bool step_on_target = true;       ///< a new target triggers a step at once
   int realtime_priority = 0;        ///< SCHED_FIFO priority of the node's threads (0: normal scheduling)
+  int cpu_dma_latency = -1;         ///< [us] CPU wake-up latency request while the node runs (-1: none; 0: poll)
   double target_timeout = 0.2;      ///< [s] a target older than this: HOLD
   double obstacle_timeout = 0.5;    ///< [s] obstacles older than this: HOLD
   double configuration_timeout = 0.2;  ///< [s] a measured configuration older than this: HOLD
@@ -103,7 +106,12 @@ class TrackerNode {
   bool initialized_ = false;   ///< the tracker has been reset to a measured configuration
   bool need_resync_ = true;    ///< restart from the measured configuration at the next good step
   Eigen::VectorXd setpoint_;
-  bool stepped_since_tick_ = false;
+  // Timer watchdog (step_on_target): the timer polls kTimerPollsPerPeriod times a period and steps from
+  // next_timer_step_ on (ROS time); a target's step pushes it to kTargetSlack periods past one period.
+  static constexpr double kTimerPollsPerPeriod = 4.0;
+  static constexpr double kTargetSlack = 0.2;
+  ros::Time last_step_, next_timer_step_;
+  CpuLatencyRequest cpu_latency_;
   TrackingStatus status_;
   Configuration setpoint_msg_;
   TimeJumpDetector jump_;
