@@ -11,6 +11,8 @@ cpu_dma_latency: -1         # optional; us, CPU wake-up latency requested from t
                             # PM QoS, system-wide) while the node runs: 0 = idle CPUs poll instead of halting (on a
                             # virtual machine a halted vCPU can take milliseconds to wake); needs root, refused: a
                             # warning; -1 = no request (default: -1)
+cpu_affinity: -1            # optional; CPU (0-based) all the node's threads are pinned to, e.g. a core kept for the
+                            # control loop; no such CPU: a warning, not pinned; -1 = not pinned (default: -1)
 target_timeout: 0.2         # s, a target older than this (receipt time): HOLD, "stale target" (default: 0.2)
 obstacle_timeout: 0.5       # s, an obstacle array older than this: HOLD, "stale obstacles" (default: 0.5)
 configuration_timeout: 0.2  # s, a measured configuration older than this: HOLD, then restart from the measured

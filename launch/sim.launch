@@ -25,6 +25,7 @@
   <arg name="tracker_realtime_priority" default="0" doc="SCHED_FIFO priority of tracker_node (0: normal scheduling)"/>
   <arg name="tracker_cpu_dma_latency" default="-1"
        doc="us, CPU wake-up latency tracker_node requests while it runs (0: idle CPUs poll; -1: no request)"/>
+  <arg name="tracker_cpu_affinity" default="-1" doc="CPU tracker_node's threads are pinned to (-1: not pinned)"/>
   <arg name="target_rate" default="0" doc="Hz, target publishing rate (0: the scenario's 1/dt; the path keeps its timing)"/>
   <arg name="loop" default="false" doc="loop the trajectory"/>
   <arg name="laps" default="1" doc="laps before the trajectory is done"/>
@@ -68,6 +69,7 @@
     <param name="rate" value="$(arg tracker_rate)" type="double"/>
     <param name="realtime_priority" value="$(arg tracker_realtime_priority)" type="int"/>
     <param name="cpu_dma_latency" value="$(arg tracker_cpu_dma_latency)" type="int"/>
+    <param name="cpu_affinity" value="$(arg tracker_cpu_affinity)" type="int"/>
   </node>
 
   <node unless="$(arg hil)" pkg="continuum_avoidance" type="robot_sim_node" name="robot_sim_node" output="screen">

@@ -16,7 +16,7 @@ Starts sim.launch headless on its own ROS master, warms up, then records every T
   - the gaps longer than 1.5 periods, and the machine baseline: cyclictest (rt-tests) for the same duration and period
     before the run, which shows how often this machine fails to wake even a bare realtime thread in time.
 usage: scripts/bench_tracker_node.py [--rate HZ] [--duration S] [--warmup S] [--scenario NAME] [--realtime-priority P]
-                                     [--cpu-dma-latency US] [--no-baseline] [--dump FILE]
+                                     [--cpu-dma-latency US] [--cpu-affinity CPU] [--no-baseline] [--dump FILE]
 """
 import argparse
 import math
@@ -47,14 +47,14 @@ def free_port():
     return p
 
 
-def machine_baseline(period, duration, priority, cpu_latency):
+def machine_baseline(period, duration, priority, cpu_latency, cpu):
     """Wake-up latency of a bare periodic SCHED_FIFO thread (cyclictest, rt-tests) on this machine, with nothing
     else of ours running: the floor under any missed-cycle count (a virtual machine's stalls show here)."""
     try:
-        # cyclictest requests a 0 us CPU wake-up latency unless --laptop; match the tracker's setting.
-        power = [] if cpu_latency == 0 else ["--laptop"]
+        # cyclictest requests a 0 us CPU wake-up latency unless --laptop; match the tracker's settings.
+        extra = ([] if cpu_latency == 0 else ["--laptop"]) + (["-a", str(cpu)] if cpu >= 0 else [])
         out = subprocess.run(["cyclictest", "-m", "-q", "-p", str(priority), "-i", str(int(period * 1e6)), "-t", "1",
-                              "-D", str(int(duration)), "-h", "200000"] + power, capture_output=True, text=True,
+                              "-D", str(int(duration)), "-h", "200000"] + extra, capture_output=True, text=True,
                              timeout=duration + 30).stdout
     except (OSError, subprocess.TimeoutExpired) as e:
         return "not measured (%s)" % e
@@ -69,10 +69,10 @@ def machine_baseline(period, duration, priority, cpu_latency):
             f = line.split()
             if len(f) >= 2 and int(f[0]) >= period * 1e6:
                 late += int(f[1])
-    return ("cyclictest, SCHED_FIFO %d, %.0f us period, %.0f s, %s, idle: %d wake-ups of %d later than one period, "
-            "max wake-up latency %.0f us" % (priority, period * 1e6, duration,
-                                             "cpu_dma_latency 0 us" if cpu_latency == 0 else "--laptop (no latency request)",
-                                             late, total, mx))
+    where = "CPU %d" % cpu if cpu >= 0 else "not pinned"
+    request = "cpu_dma_latency 0 us" if cpu_latency == 0 else "no latency request (--laptop)"
+    return ("cyclictest, SCHED_FIFO %d, %.0f us period, %.0f s, %s, %s, idle: %d wake-ups of %d later than one "
+            "period, max wake-up latency %.0f us" % (priority, period * 1e6, duration, where, request, late, total, mx))
 
 
 def main():
@@ -88,6 +88,9 @@ def main():
     ap.add_argument("--cpu-dma-latency", type=int, default=0,
                     help="us, CPU wake-up latency tracker_node requests (/dev/cpu_dma_latency) as on the robot; 0: "
                          "idle CPUs poll, as cyclictest does for the baseline; -1: no request")
+    ap.add_argument("--cpu-affinity", type=int, default=(os.cpu_count() or 1) - 1 if (os.cpu_count() or 1) > 1 else -1,
+                    help="CPU tracker_node's threads are pinned to, as a core kept for the control loop on the robot "
+                         "(default: the last CPU; -1: not pinned); the baseline's cyclictest thread is pinned the same")
     ap.add_argument("--dump", metavar="FILE",
                     help="also write every recorded status as CSV (receipt time, stamp, latency_us, target_stamp, "
                          "solve_time_us, status, steps) to FILE, to study the gaps")
@@ -97,7 +100,7 @@ def main():
         cfg = yaml.safe_load(f)
     period = 1.0 / a.rate
     baseline = None if a.no_baseline else machine_baseline(period, a.duration, max(1, a.realtime_priority),
-                                                           a.cpu_dma_latency)
+                                                           a.cpu_dma_latency, a.cpu_affinity)
     cfg["max_time"] = min(cfg["max_time"], 0.75 * period)  # the solver budget must fit in the period
     tmp = tempfile.NamedTemporaryFile("w", suffix=".yaml", delete=False)
     yaml.safe_dump(cfg, tmp)
@@ -109,7 +112,8 @@ def main():
                             "loop:=true", "scenario:=" + a.scenario, "tracker_rate:=%g" % a.rate,
                             "target_rate:=%g" % a.rate, "tracker_config:=" + tmp.name,
                             "tracker_realtime_priority:=%d" % a.realtime_priority,
-                            "tracker_cpu_dma_latency:=%d" % a.cpu_dma_latency],
+                            "tracker_cpu_dma_latency:=%d" % a.cpu_dma_latency,
+                            "tracker_cpu_affinity:=%d" % a.cpu_affinity],
                            stdout=log, stderr=subprocess.STDOUT, preexec_fn=os.setsid)
     try:
         import rospy
@@ -172,8 +176,9 @@ def main():
     for r in steps:
         statuses[r[5]] = statuses.get(r[5], 0) + 1
     print("tracker_node benchmark: scenario %s, rate %g Hz (targets and robot simulator at the same rate), %.1f s, "
-          "tracker SCHED_FIFO priority %d, cpu_dma_latency %d us" % (a.scenario, a.rate, t1 - t0, a.realtime_priority,
-                                                                       a.cpu_dma_latency))
+          "tracker SCHED_FIFO priority %d, cpu_dma_latency %d us, %s"
+          % (a.scenario, a.rate, t1 - t0, a.realtime_priority, a.cpu_dma_latency,
+             "pinned to CPU %d" % a.cpu_affinity if a.cpu_affinity >= 0 else "not pinned"))
     nsteps = steps[-1][6] - steps[0][6] + 1
     print("  steps %d over %.2f s: sustained rate %.1f Hz; cycles expected %d; missed cycles %d; longest gap "
           "between consecutive steps %.2f ms; target-triggered steps %d, timer steps %d; statuses not received "

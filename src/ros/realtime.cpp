@@ -12,10 +12,11 @@
 
 namespace continuum_avoidance {
 
-bool setRealtimePriority(int priority, std::string& why) {
-  if (priority <= 0) return true;
-  sched_param sp{};
-  sp.sched_priority = priority;
+namespace {
+
+// Calls f(tid) for every thread of this process; false (and why) if /proc/self/task cannot be listed or f fails.
+template <class F>
+bool forEachThread(std::string& why, F f) {
   DIR* d = opendir("/proc/self/task");
   if (!d) {
     why = std::string("cannot list /proc/self/task: ") + std::strerror(errno);
@@ -24,14 +25,40 @@ bool setRealtimePriority(int priority, std::string& why) {
   bool ok = true;
   while (dirent* e = readdir(d)) {
     if (e->d_name[0] == '.') continue;
-    const pid_t tid = static_cast<pid_t>(std::atoi(e->d_name));
-    if (sched_setscheduler(tid, SCHED_FIFO, &sp) != 0) {
-      why = std::string("sched_setscheduler(SCHED_FIFO, ") + std::to_string(priority) + "): " + std::strerror(errno);
-      ok = false;
-    }
+    if (!f(static_cast<pid_t>(std::atoi(e->d_name)))) ok = false;
   }
   closedir(d);
   return ok;
+}
+
+}  // namespace
+
+bool setRealtimePriority(int priority, std::string& why) {
+  if (priority <= 0) return true;
+  sched_param sp{};
+  sp.sched_priority = priority;
+  return forEachThread(why, [&](pid_t tid) {
+    if (sched_setscheduler(tid, SCHED_FIFO, &sp) == 0) return true;
+    why = std::string("sched_setscheduler(SCHED_FIFO, ") + std::to_string(priority) + "): " + std::strerror(errno);
+    return false;
+  });
+}
+
+bool setCpuAffinity(int cpu, std::string& why) {
+  if (cpu < 0) return true;
+  if (cpu >= CPU_SETSIZE) {
+    why = "CPU " + std::to_string(cpu) + " is beyond CPU_SETSIZE " + std::to_string(CPU_SETSIZE);
+    return false;
+  }
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  CPU_SET(cpu, &set);
+  return forEachThread(why, [&](pid_t tid) {
+    if (sched_setaffinity(tid, sizeof(set), &set) == 0) return true;
+    why = "sched_setaffinity(CPU " + std::to_string(cpu) + "): " + std::strerror(errno) +
+          (errno == EINVAL ? " (no such CPU online)" : "");
+    return false;
+  });
 }
 
 CpuLatencyRequest::~CpuLatencyRequest() { release(); }

@@ -47,6 +47,7 @@ TrackerNodeOptions TrackerNodeOptions::load(ParamReader& r) {
   r.optionalBoolean("step_on_target", o.step_on_target);
   r.optionalInteger("realtime_priority", o.realtime_priority, 0, 99);
   r.optionalInteger("cpu_dma_latency", o.cpu_dma_latency, -1, 1000000);
+  r.optionalInteger("cpu_affinity", o.cpu_affinity, -1, 1023);
   r.number("target_timeout", o.target_timeout, 0.0, 3600.0, true);
   r.number("obstacle_timeout", o.obstacle_timeout, 0.0, 3600.0, true);
   r.number("configuration_timeout", o.configuration_timeout, 0.0, 3600.0, true);
@@ -64,11 +65,11 @@ TrackerNodeOptions TrackerNodeOptions::load(ParamReader& r) {
   r.optionalNumber("broad_phase_cutoff", t.distance.broad_phase_cutoff, 0.0, 100.0, true);
   r.optionalNumber("candidate_cutoff", t.candidate_cutoff, 0.0, 1.0);
   r.optionalInteger("max_resolves", t.max_resolves, 0, 100);
-  r.checkKnownKeys({"robot_file", "scenario_file", "world_frame", "rate", "step_on_target", "realtime_priority", "cpu_dma_latency",
-                    "target_timeout", "obstacle_timeout", "configuration_timeout", "resync_threshold", "safety_margin", "max_step",
-                    "max_tip_speed", "tracking_tolerance", "regularization", "max_evaluations", "max_time",
-                    "tendon_stroke", "pieces_per_segment", "broad_phase_cutoff", "candidate_cutoff",
-                    "max_resolves"});
+  r.checkKnownKeys({"robot_file", "scenario_file", "world_frame", "rate", "step_on_target", "realtime_priority",
+                    "cpu_dma_latency", "cpu_affinity", "target_timeout", "obstacle_timeout", "configuration_timeout",
+                    "resync_threshold", "safety_margin", "max_step", "max_tip_speed", "tracking_tolerance",
+                    "regularization", "max_evaluations", "max_time", "tendon_stroke", "pieces_per_segment",
+                    "broad_phase_cutoff", "candidate_cutoff", "max_resolves"});
   if (r.ok()) {
     const double period = 1.0 / o.rate;
     t.dt = period;
@@ -149,6 +150,8 @@ bool TrackerNode::init() {
   // Last, so that every thread is included (roscpp's timer thread starts with the first timer).
   if (!setRealtimePriority(opt_.realtime_priority, why))
     ROS_WARN("tracker_node: realtime_priority %d not applied: %s", opt_.realtime_priority, why.c_str());
+  if (!setCpuAffinity(opt_.cpu_affinity, why))
+    ROS_WARN("tracker_node: cpu_affinity %d not applied: %s", opt_.cpu_affinity, why.c_str());
   if (!cpu_latency_.request(opt_.cpu_dma_latency, why))
     ROS_WARN("tracker_node: cpu_dma_latency %d us not applied: %s", opt_.cpu_dma_latency, why.c_str());
   ROS_INFO("tracker_node: %.0f Hz, margin %.4f m, timeouts target %.2f s, obstacles %.2f s, configuration %.2f s",
@@ -400,6 +403,7 @@ void TrackerNode::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) {
   stat.add("safety margin [m]", status_.safety_margin);
   stat.add("solve time [us]", status_.solve_time_us);
   stat.add("rate [Hz]", opt_.rate);
+  stat.add("cpu_affinity", opt_.cpu_affinity);
   stat.add("cpu_dma_latency request [us]", cpu_latency_.held() ? std::to_string(opt_.cpu_dma_latency) : "none");
 }
 

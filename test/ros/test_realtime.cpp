@@ -1,5 +1,6 @@
 // Real-time settings: the CPU wake-up latency request (/dev/cpu_dma_latency) and its failure paths.
 #include <gtest/gtest.h>
+#include <sched.h>
 #include <unistd.h>
 
 #include <cstdint>
@@ -72,6 +73,33 @@ TEST(CpuLatencyRequest, TheKernelHoldsTheRequestWhileTheObjectLives) {
   }
   ASSERT_TRUE(currentLatency(after));
   EXPECT_EQ(after, before) << "the destructor did not withdraw the request";
+}
+
+TEST(CpuAffinity, PinsTheThreadsAndRefusesAMissingCpu) {
+  cpu_set_t original;
+  ASSERT_EQ(sched_getaffinity(0, sizeof(original), &original), 0);
+  std::string why;
+  EXPECT_TRUE(setCpuAffinity(-1, why));  // nothing asked
+  cpu_set_t now;
+  ASSERT_EQ(sched_getaffinity(0, sizeof(now), &now), 0);
+  EXPECT_TRUE(CPU_EQUAL(&now, &original));
+
+  int first = -1;
+  for (int c = 0; c < CPU_SETSIZE && first < 0; ++c)
+    if (CPU_ISSET(c, &original)) first = c;
+  ASSERT_GE(first, 0);
+  ASSERT_TRUE(setCpuAffinity(first, why)) << why;
+  ASSERT_EQ(sched_getaffinity(0, sizeof(now), &now), 0);
+  EXPECT_EQ(CPU_COUNT(&now), 1);
+  EXPECT_TRUE(CPU_ISSET(first, &now));
+
+  why.clear();
+  EXPECT_FALSE(setCpuAffinity(CPU_SETSIZE - 1, why));  // no machine here has 1024 CPUs online
+  EXPECT_NE(why.find("CPU " + std::to_string(CPU_SETSIZE - 1)), std::string::npos) << why;
+  why.clear();
+  EXPECT_FALSE(setCpuAffinity(CPU_SETSIZE, why));
+  EXPECT_NE(why.find("CPU_SETSIZE"), std::string::npos) << why;
+  ASSERT_EQ(sched_setaffinity(0, sizeof(original), &original), 0);
 }
 
 }  // namespace

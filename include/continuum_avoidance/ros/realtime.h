@@ -11,6 +11,12 @@ namespace continuum_avoidance {
 /// goes on (a performance setting, not a safety one).
 bool setRealtimePriority(int priority, std::string& why);
 
+/// \brief Pins every thread of the process (those that exist now) to CPU `cpu` (0-based); a negative value does
+/// nothing. Returns false and says why (e.g. no such CPU online) if the OS refuses: the caller warns and goes on.
+/// With realtime_priority, an otherwise quiet CPU for the control loop: its wake-ups no longer hop between CPUs
+/// (on a virtual machine each vCPU can stall on its own).
+bool setCpuAffinity(int cpu, std::string& why);
+
 /// \brief A PM QoS request on the CPUs' wake-up latency (the kernel's /dev/cpu_dma_latency), held while the object
 /// lives: the idle governor keeps every CPU out of idle states whose exit latency exceeds `max_latency_us`; 0 makes
 /// idle CPUs poll instead of halting. On a virtual machine a halted vCPU is woken by the hypervisor, which can take

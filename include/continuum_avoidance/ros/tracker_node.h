@@ -52,6 +52,7 @@ struct TrackerNodeOptions {
   bool step_on_target = true;       ///< a new target triggers a step at once
   int realtime_priority = 0;        ///< SCHED_FIFO priority of the node's threads (0: normal scheduling)
   int cpu_dma_latency = -1;         ///< [us] CPU wake-up latency request while the node runs (-1: none; 0: poll)
+  int cpu_affinity = -1;            ///< CPU (0-based) every thread of the node is pinned to (-1: not pinned)
   double target_timeout = 0.2;      ///< [s] a target older than this: HOLD
   double obstacle_timeout = 0.5;    ///< [s] obstacles older than this: HOLD
   double configuration_timeout = 0.2;  ///< [s] a measured configuration older than this: HOLD
