@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """rostest node (tracker_timing.test): tracker_node's step timing with step_on_target at 50 Hz (period P = 20 ms).
 
-- On-time targets: every target steps at once (latency_us >= 0) and the timer adds (almost) no steps of its own.
+- On-time targets: every target steps at once (latency_us >= 0), the steps are as many as the targets, and the
+  timer steps after a target's step only where no target came for 1.2 P.
 - Late targets (every 4th one 0.7 P late): the timer steps once 1.2 P after the last target's step (on its 4-per-
   period poll grid, so by 1.45 P), so no gap between steps reaches the 1.7 P the late target leaves.
 - No targets: the timer alone keeps the rate (P, not its poll period P / 4).
@@ -76,13 +77,16 @@ class TrackerTiming(unittest.TestCase):
         t0, t1, _ = self.send_targets(4.0)
         time.sleep(0.2)
         st = self.window(mark, t0 + rospy.Duration(0.1), t1)
-        timer = [s for s in st if s.latency_us < 0]
         n_targets = 4.0 / P - 5
         self.assertGreater(len(st), 0.9 * n_targets, "%d statuses for ~%d targets" % (len(st), n_targets))
         self.assertLess(len(st), 1.1 * n_targets, "%d statuses for ~%d on-time targets: steps doubled"
                         % (len(st), n_targets))
-        self.assertLessEqual(len(timer), 0.05 * len(st), "%d of %d steps from the timer although every target "
-                             "came on time" % (len(timer), len(st)))
+        # A timer step follows a target's step only when no target came for 1.2 P (one this test sent late, on a
+        # loaded machine); after a timer step the next one is due a period later (test 3).
+        early = [(b.header.stamp - a.header.stamp).to_sec() for a, b in zip(st, st[1:])
+                 if a.latency_us >= 0 and b.latency_us < 0 and (b.header.stamp - a.header.stamp).to_sec() < 1.15 * P]
+        self.assertEqual(early, [], "timer steps within 1.15 P of a target's step [ms]: %s"
+                         % ", ".join("%.1f" % (1e3 * g) for g in early))
 
     def test_2_late_targets_are_covered_by_the_timer(self):
         mark = self.out.mark()
