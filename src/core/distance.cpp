@@ -407,6 +407,29 @@ double pointSegmentDistance(const Eigen::Vector3d& x, const Eigen::Vector3d& a, 
   const double t = L2 > 0.0 ? std::clamp((x - a).dot(ab) / L2, 0.0, 1.0) : 0.0;
   return (a + t * ab - x).norm();
 }
+
+/// Distance [m] from point x (world) to part `cp` placed at `F` (world): exact for spheres, boxes, cylinders and
+/// capsules (closed forms in the part frame), the bounding-sphere bound for polytopes; 0 inside.
+double pointPartDistance(const ConvexPart& cp, const Frame& F, const Eigen::Vector3d& x) {
+  const Eigen::Vector3d q = F.R.transpose() * (x - F.p);
+  switch (cp.type) {
+    case ShapeType::Sphere: return std::max(0.0, q.norm() - cp.radius);
+    case ShapeType::Box: return (q.cwiseAbs() - 0.5 * cp.size).cwiseMax(0.0).norm();
+    case ShapeType::Cylinder: {
+      const double dr = std::max(0.0, std::hypot(q.x(), q.y()) - cp.radius);
+      const double dz = std::max(0.0, std::abs(q.z()) - 0.5 * cp.height);
+      return std::hypot(dr, dz);
+    }
+    case ShapeType::Capsule: {
+      const double z = std::clamp(q.z(), -0.5 * cp.height, 0.5 * cp.height);
+      return std::max(0.0, std::hypot(q.x(), q.y(), q.z() - z) - cp.radius);
+    }
+    default: {
+      const double rp = cp.bounding_radius > 0.0 ? cp.bounding_radius : computePartBoundingRadius(cp);
+      return std::max(0.0, q.norm() - rp);
+    }
+  }
+}
 }  // namespace
 
 void DistanceEvaluator::allPairs(const RobotModel& model, KinematicsData& data, const std::vector<Obstacle>& obstacles,
@@ -450,6 +473,10 @@ void DistanceEvaluator::allPairs(const RobotModel& model, KinematicsData& data, 
           gap = (pc - piece.sphere_c).norm() - piece.sphere_r - rp;
           if (gap <= cutoff) gap = std::max(gap, pointSegmentDistance(pc, piece.cs[0].c, piece.cs[1].c) - piece.R - rp);
         }
+        // Third: the piece's bounding sphere against the part itself (closed forms; a box's or a cylinder's
+        // bounding sphere is loose near its faces).
+        if (gap <= cutoff && cp.type != ShapeType::Sphere && cp.type != ShapeType::Convex)
+          gap = std::max(gap, pointPartDistance(cp, W * cp.pose, piece.sphere_c) - piece.sphere_r);
         // The pairs left go to GJK on the piece itself, stopped as soon as its lower bound exceeds the cut-off
         // (such a pair is culled with that bound). Measured: this is cheaper than first bounding them by the piece's
         // capsule (chord + R) against the part, which the pairs within the cut-off pay for nothing.

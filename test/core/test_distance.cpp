@@ -416,6 +416,57 @@ TEST(Distance, BroadPhaseReportsLowerBoundsAndKeepsTheMinimum) {
   EXPECT_GT(culled, 1000);
 }
 
+// The broad phase's closed-form bound of a box, cylinder or capsule part (the piece's bounding sphere against the
+// part itself) is a lower bound: on obstacles placed 0-40 mm from the body, single parts and offset parts of a
+// composite, no pair whose exact distance is within the cut-off is culled, and every culled distance is below the
+// exact one.
+TEST(Distance, ClosedFormPartBoundsNeverCullAPairWithinTheCutoff) {
+  const RobotModel m = test::prototype();
+  KinematicsData d(m);
+  DistanceOptions culling;
+  culling.broad_phase_cutoff = 0.03;
+  DistanceOptions none;
+  none.broad_phase_cutoff = 1e9;
+  DistanceEvaluator ev(m, culling), all(m, none);
+  DistanceResult r1, r2;
+  int culled = 0, near_cutoff = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    Eigen::VectorXd q(6);
+    for (int k = 0; k < 3; ++k) q[2 * k] = uni(0.0, m.segment(k).theta_max), q[2 * k + 1] = uni(-M_PI, M_PI);
+    forwardKinematics(m, d, q, true);
+    ev.setConfiguration(m, d);
+    all.setConfiguration(m, d);
+    const Eigen::Vector3d body_point = d.seg[1 + trial % 3].end.p;  // an end disk's centre
+    std::vector<ConvexPart> parts = {boxPart(Eigen::Vector3d(uni(0.0, 0.1), uni(0.01, 0.1), uni(0.01, 0.1))),
+                                     cylinderPart(uni(0.005, 0.05), uni(0.0, 0.12)),
+                                     capsulePart(uni(0.005, 0.04), uni(0.0, 0.1))};
+    std::vector<Obstacle> obs;
+    for (size_t i = 0; i < parts.size(); ++i) {
+      const Eigen::Vector3d at = body_point + uni(0.01, 0.09) * randomVec(1.0).normalized();
+      obs.push_back(makeObstacle("single" + std::to_string(i), {parts[i]}, Frame{randomRotation(), at}));
+    }
+    std::vector<ConvexPart> offset = parts;  // the same parts, off the composite's origin and turned
+    for (auto& p : offset) p.pose = Frame{randomRotation(), randomVec(0.05)};
+    obs.push_back(makeObstacle("composite", offset, Frame{randomRotation(), body_point + randomVec(0.04)}));
+    ev.allPairs(m, d, obs, 0.0, false, Chart::UV, r1);
+    all.allPairs(m, d, obs, 0.0, false, Chart::UV, r2);
+    ASSERT_EQ(r1.pairs.size(), r2.pairs.size());
+    for (size_t i = 0; i < r1.pairs.size(); ++i) {
+      const PairDistance& a = r1.pairs[i];
+      const PairDistance& b = r2.pairs[i];
+      if (!a.culled) continue;
+      ++culled;
+      if (b.distance < culling.broad_phase_cutoff + 0.01) ++near_cutoff;
+      ASSERT_GT(b.distance, culling.broad_phase_cutoff - 1e-9)
+          << "pair " << i << " (obstacle " << a.obstacle << ", part " << a.part << ") culled at exact distance "
+          << b.distance;
+      ASSERT_LE(a.distance, b.distance + 1e-9) << "pair " << i << ": culled bound above the exact distance";
+    }
+  }
+  EXPECT_GT(culled, 10000);
+  EXPECT_GT(near_cutoff, 500);  // the bound is exercised where it matters, just beyond the cut-off
+}
+
 TEST(Distance, DegenerateInputsAreFiniteAndNeverClear) {
   const RobotModel m = test::prototype();
   KinematicsData d(m);
