@@ -7,7 +7,7 @@ set -euo pipefail
 export PATH="/usr/bin:/bin:/usr/sbin:/sbin:$PATH"
 REPO_DIR="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 SECONDS_TO_RUN="${1:-30}"
-WORK="${CA_FUZZ_DIR:-/tmp/ca_fuzz_$(id -u)_$(basename "$REPO_DIR")}"
+WORK="${CA_FUZZ_DIR:-/tmp/ca_fuzz_$(id -u)_$(basename "$REPO_DIR")_$(printf %s "$REPO_DIR" | md5sum | cut -c1-8)}"
 CXX="${CA_FUZZ_CXX:-clang++-14}"
 command -v "$CXX" >/dev/null || { echo "[fuzz] $CXX not found (apt-get install clang-14 libclang-rt-14-dev)" >&2; exit 2; }
 mkdir -p "$WORK/corpus"

@@ -8,7 +8,7 @@
 #   scripts/run_sanitized_ros_tests.sh   (env CA_SAN_ROS_WS overrides the workspace, CA_JOBS the parallelism)
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/env.sh"
-WS="${CA_SAN_ROS_WS:-/tmp/ca_asan_ros_$(id -u)_$(basename "$REPO_DIR")}"
+WS="${CA_SAN_ROS_WS:-/tmp/ca_asan_ros_$(id -u)_$(basename "$REPO_DIR")_$(printf %s "$REPO_DIR" | md5sum | cut -c1-8)}"
 JOBS="${CA_JOBS:-2}"
 mkdir -p "$WS/src"
 [ -e "$WS/src/continuum_avoidance" ] || ln -s "$REPO_DIR" "$WS/src/continuum_avoidance"

@@ -6,7 +6,7 @@
 set -euo pipefail
 export PATH="/usr/bin:/bin:/usr/sbin:/sbin:$PATH"
 REPO_DIR="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-BUILD="${CA_SAN_BUILD_DIR:-/tmp/ca_asan_$(id -u)_$(basename "$REPO_DIR")}"
+BUILD="${CA_SAN_BUILD_DIR:-/tmp/ca_asan_$(id -u)_$(basename "$REPO_DIR")_$(printf %s "$REPO_DIR" | md5sum | cut -c1-8)}"
 JOBS="${CA_JOBS:-2}"
 echo "[asan] configuring $BUILD"
 cmake -S "$REPO_DIR" -B "$BUILD" -DCA_CORE_ONLY=ON -DCA_SANITIZE=ON -DCA_BENCHMARKS=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo \
