@@ -436,7 +436,7 @@ TEST(Distance, ClosedFormPartBoundsNeverCullAPairWithinTheCutoff) {
     forwardKinematics(m, d, q, true);
     ev.setConfiguration(m, d);
     all.setConfiguration(m, d);
-    const Eigen::Vector3d body_point = d.seg[1 + trial % 3].end.p;  // an end disk's centre
+    const Eigen::Vector3d body_point = d.seg[trial % 3].end.p;  // a segment end disk's centre
     std::vector<ConvexPart> parts = {boxPart(Eigen::Vector3d(uni(0.0, 0.1), uni(0.01, 0.1), uni(0.01, 0.1))),
                                      cylinderPart(uni(0.005, 0.05), uni(0.0, 0.12)),
                                      capsulePart(uni(0.005, 0.04), uni(0.0, 0.1))};
