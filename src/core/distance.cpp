@@ -408,26 +408,20 @@ double pointSegmentDistance(const Eigen::Vector3d& x, const Eigen::Vector3d& a, 
   return (a + t * ab - x).norm();
 }
 
-/// Distance [m] from point x (world) to part `cp` placed at `F` (world): exact for spheres, boxes, cylinders and
-/// capsules (closed forms in the part frame), the bounding-sphere bound for polytopes; 0 inside.
+/// Distance [m] from point x (world) to a box, cylinder or capsule part `cp` placed at `F` (world), in closed form in
+/// the part frame; 0 inside. Other types: 0 (no information; spheres and polytopes keep their bounding spheres).
 double pointPartDistance(const ConvexPart& cp, const Frame& F, const Eigen::Vector3d& x) {
   const Eigen::Vector3d q = F.R.transpose() * (x - F.p);
   switch (cp.type) {
-    case ShapeType::Sphere: return std::max(0.0, q.norm() - cp.radius);
     case ShapeType::Box: return (q.cwiseAbs() - 0.5 * cp.size).cwiseMax(0.0).norm();
-    case ShapeType::Cylinder: {
-      const double dr = std::max(0.0, std::hypot(q.x(), q.y()) - cp.radius);
-      const double dz = std::max(0.0, std::abs(q.z()) - 0.5 * cp.height);
-      return std::hypot(dr, dz);
-    }
+    case ShapeType::Cylinder:
+      return std::hypot(std::max(0.0, std::hypot(q.x(), q.y()) - cp.radius),
+                        std::max(0.0, std::abs(q.z()) - 0.5 * cp.height));
     case ShapeType::Capsule: {
       const double z = std::clamp(q.z(), -0.5 * cp.height, 0.5 * cp.height);
       return std::max(0.0, std::hypot(q.x(), q.y(), q.z() - z) - cp.radius);
     }
-    default: {
-      const double rp = cp.bounding_radius > 0.0 ? cp.bounding_radius : computePartBoundingRadius(cp);
-      return std::max(0.0, q.norm() - rp);
-    }
+    default: return 0.0;
   }
 }
 }  // namespace
@@ -466,7 +460,8 @@ void DistanceEvaluator::allPairs(const RobotModel& model, KinematicsData& data, 
       for (int k = 0; k < static_cast<int>(ob.parts.size()); ++k) {
         PairDistance& pd = out.pairs[idx++];
         const ConvexPart& cp = ob.parts[k];
-        const Eigen::Vector3d pc = W * cp.pose.p;
+        const Frame F = W * cp.pose;  // the part in the world
+        const Eigen::Vector3d& pc = F.p;
         const double rp = cp.bounding_radius > 0.0 ? cp.bounding_radius : computePartBoundingRadius(cp);
         double gap = gap_o;
         if (gap <= cutoff && ob.parts.size() > 1) {
@@ -476,7 +471,7 @@ void DistanceEvaluator::allPairs(const RobotModel& model, KinematicsData& data, 
         // Third: the piece's bounding sphere against the part itself (closed forms; a box's or a cylinder's
         // bounding sphere is loose near its faces).
         if (gap <= cutoff && cp.type != ShapeType::Sphere && cp.type != ShapeType::Convex)
-          gap = std::max(gap, pointPartDistance(cp, W * cp.pose, piece.sphere_c) - piece.sphere_r);
+          gap = std::max(gap, pointPartDistance(cp, F, piece.sphere_c) - piece.sphere_r);
         // The pairs left go to GJK on the piece itself, stopped as soon as its lower bound exceeds the cut-off
         // (such a pair is culled with that bound). Measured: this is cheaper than first bounding them by the piece's
         // capsule (chord + R) against the part, which the pairs within the cut-off pay for nothing.
@@ -499,7 +494,7 @@ void DistanceEvaluator::allPairs(const RobotModel& model, KinematicsData& data, 
           }
           pd.ddt = gradients ? u.dot(vel[oi]) : 0.0;
         } else {
-          shape.set(cp, W * cp.pose);
+          shape.set(cp, F);
           narrow(model, data, pi, shape, vel[oi], oi, k, gradients, chart, nullptr, cutoff + shape.radius, obstacles,
                  pd);
         }
