@@ -84,28 +84,41 @@ inline double fastAtan2(double y, double x) {
 }
 }  // namespace
 
-int PieceShape::support(const Eigen::Vector3d& d, Eigen::Vector3d& out) const {
-  const BodyPiece& p = *piece;
-  double x[2], y[2], base[2], hi[2], lo[2];
-  for (int a = 0; a < 2; ++a) {
-    const CrossSection& cs = p.cs[a];
-    x[a] = d.dot(cs.e1), y[a] = d.dot(cs.e2), base[a] = d.dot(cs.c);
-    // Polygon a's best vertex value lies in [base + R rho cos(pi/m), base + R rho] (rho = |(x, y)|: its vertex
-    // directions are at most pi/m from any direction in the plane).
-    const double rr = p.R * std::sqrt(x[a] * x[a] + y[a] * y[a]);
-    hi[a] = base[a] + rr;
-    lo[a] = base[a] + rr * cos_pi_m;
+double pieceSphereRadius(const BodyPiece& p) {
+  // A vertex of polygon a is c_a + R e with e a unit vector in the polygon's plane, so with w = c_a - centre,
+  // |c_a + R e - centre|^2 = |w|^2 + R^2 + 2 R e.w <= |w|^2 + R^2 + 2 R |P_a w| (P_a: projection onto the plane).
+  // The sphere holds every vertex, hence (being convex) their hull. For a straight piece P_a w = 0 (the chord is
+  // normal to the end disks): sqrt(h^2 + R^2) instead of the h + R of the chord's half length h plus R.
+  double r2 = 0.0;
+  const Eigen::Vector3d centre = 0.5 * (p.cs[0].c + p.cs[1].c);
+  for (const CrossSection& cs : p.cs) {
+    const Eigen::Vector3d w = cs.c - centre;
+    const double x = w.dot(cs.e1), y = w.dot(cs.e2);
+    r2 = std::max(r2, w.squaredNorm() + p.R * p.R + 2.0 * p.R * std::sqrt(x * x + y * y));
   }
-  // Only a polygon that can win is searched (exact: the other one's best is below this one's worst). The margin
-  // keeps the comparison sound against the rounding of the bounds; NaN searches both.
-  const double eps = 1e-14 * (std::abs(hi[0]) + std::abs(hi[1]) + std::abs(lo[0]) + std::abs(lo[1]));
-  const bool only0 = lo[0] > hi[1] + eps, only1 = lo[1] > hi[0] + eps;
+  // Relative slack for the rounding of the vertices and of this sum (a few ulps of the radius).
+  return std::sqrt(r2) * (1.0 + 1e-12);
+}
+
+double pieceCylinderDistance(const BodyPiece& p, const Eigen::Vector3d& x) {
+  const Eigen::Vector3d w = x - p.sphere_c;
+  const double a = w.dot(p.axis);
+  const double radial = std::sqrt(std::max(0.0, w.squaredNorm() - a * a));
+  const double da = std::max(0.0, std::abs(a) - p.half_length), dr = std::max(0.0, radial - p.R * (1.0 + 1e-12));
+  return std::sqrt(da * da + dr * dr);
+}
+
+int PieceShape::support(const Eigen::Vector3d& d, Eigen::Vector3d& out) const {
+  // Both polygons are searched (no square roots to decide which one can win): each by a hill-climb from its last
+  // vertex, or on a polygon's first call from the other polygon's (the two frames differ by the small sub-arc
+  // rotation, so the best vertices are the same or neighbours), or by angle.
+  const BodyPiece& p = *piece;
   int best_id = 0;
   double best = -std::numeric_limits<double>::infinity();
   for (int a = 0; a < 2; ++a) {
-    if ((a == 0 && only1) || (a == 1 && only0)) continue;
-    const double xa = x[a], ya = y[a];
-    int j = hint[a];
+    const CrossSection& cs = p.cs[a];
+    const double xa = d.dot(cs.e1), ya = d.dot(cs.e2);
+    int j = hint[a] >= 0 ? hint[a] : hint[1 - a];
     if (j < 0 || j >= m) {
       // First call: the regular polygon's best vertex is the one nearest in angle to (x, y).
       double jf = std::floor(fastAtan2(ya, xa) * (m / (2.0 * M_PI)) + 0.5);  // in [-m/2, m/2]
@@ -131,7 +144,7 @@ int PieceShape::support(const Eigen::Vector3d& d, Eigen::Vector3d& out) const {
       bv = vn, j = jn;
     }
     hint[a] = j;
-    const double v = base[a] + p.R * bv;
+    const double v = d.dot(cs.c) + p.R * bv;
     if (v > best) best = v, best_id = a * m + j;
   }
   const int a = best_id >= m ? 1 : 0, j = best_id - a * m;
@@ -158,7 +171,6 @@ BodyCover::BodyCover(const RobotModel& model, int k, int m) : k_(k), m_(m) {
       p.f0 = static_cast<double>(i) / k;
       p.f1 = i + 1 == k ? 1.0 : static_cast<double>(i + 1) / k;
     }
-  cos_pi_m_ = std::cos(M_PI / m);
   cos_.resize(m);
   sin_.resize(m);
   for (int j = 0; j < m; ++j) {
@@ -178,6 +190,12 @@ void BodyCover::update(const RobotModel& model, const KinematicsData& data) {
     const double R = rg * sec_m, dR = dr * sec_m;
     // Cross-section frames by recurrence: frame(i+1) = frame(i) * (the constant sub-arc transform).
     segmentLocalFrame(sp.length, 1.0 / k_, st.u, st.v, step, nullptr, nullptr);
+    // Every sub-arc of the segment is congruent, so the bounding sphere's radius and the bounding cylinder's half
+    // length (pieceSphereRadius(), pieceCylinderDistance()) are the same for all its pieces: in the piece's start
+    // frame the chord is step.p, so |P_a w_a| = |(p_x, p_y)| / 2 at both ends and |n_a x axis| = |(p_x, p_y)| / |p|.
+    const double chord = step.p.norm(), pxy = std::sqrt(step.p.x() * step.p.x() + step.p.y() * step.p.y()), h = 0.5 * chord;
+    const double sphere_r = std::sqrt(h * h + R * R + R * pxy) * (1.0 + 1e-12);
+    const double half_length = (h + (chord > 0.0 ? R * pxy / chord : 0.0)) * (1.0 + 1e-12);
     cur = s == 0 ? data.base : data.seg[s - 1].end;
     for (int i = 0; i < k_; ++i) {
       BodyPiece& p = pieces_[s * k_ + i];
@@ -198,7 +216,9 @@ void BodyCover::update(const RobotModel& model, const KinematicsData& data) {
       p.cs[1].e1 = cur.R.col(0);
       p.cs[1].e2 = cur.R.col(1);
       p.sphere_c = 0.5 * (p.cs[0].c + p.cs[1].c);
-      p.sphere_r = 0.5 * (p.cs[1].c - p.cs[0].c).norm() + R;
+      p.sphere_r = sphere_r;
+      p.half_length = half_length;
+      p.axis = chord > 0.0 ? Eigen::Vector3d((p.cs[1].c - p.cs[0].c) * (1.0 / chord)) : Eigen::Vector3d(cur.R.col(2));
     }
   }
 }

@@ -43,7 +43,9 @@ struct DistanceEvaluator::Impl {
       : cover(model, o.pieces_per_segment, o.polygon_sides),
         k(o.pieces_per_segment),
         deriv(static_cast<size_t>(model.numSegments() * (o.pieces_per_segment + 1))),
-        deriv_stamp(static_cast<size_t>(model.numSegments()), 0u) {
+        deriv_stamp(static_cast<size_t>(model.numSegments()), 0u),
+        deriv_step(static_cast<size_t>(model.numSegments())),
+        deriv_done(static_cast<size_t>(model.numSegments()), 0) {
     gopt.max_iterations = o.max_iterations;
     gopt.tolerance = o.tolerance;
   }
@@ -53,9 +55,17 @@ struct DistanceEvaluator::Impl {
   unsigned stamp = 1;
   mutable std::vector<CrossSectionDerivatives> deriv;  // per segment, for arc fractions i / k, i = 0 .. k
   mutable std::vector<unsigned> deriv_stamp;           // per segment
+  struct SubArcStep {  // the constant sub-arc transform of a segment and its derivatives (per configuration)
+    Frame step;
+    Eigen::Vector3d ds[2], ws[2];
+  };
+  mutable std::vector<SubArcStep> deriv_step;  // per segment, valid with deriv_stamp
+  mutable std::vector<int> deriv_done;         // per segment: entries 0 .. deriv_done computed (valid with the stamp)
   mutable std::vector<Frame> obstacle_pose;
   mutable std::vector<double> obstacle_radius;
   mutable std::vector<Eigen::Vector3d> obstacle_velocity;
+  mutable std::vector<Frame> part_pose;        // allPairs: each obstacle part's world frame at t, obstacle-major
+  mutable std::vector<double> part_radius;     // allPairs: each part's bounding radius
 
   /// Per-pair warm start: GJK search directions of the pair's last final simplex (n = 0: none).
   struct Warm {
@@ -85,8 +95,9 @@ struct DistanceEvaluator::Impl {
     return warm[static_cast<size_t>(part_offset[obstacle] + part) * cover.numPieces() + piece];
   }
 
-  /// Derivatives of the cross-section frame at arc fraction (index + end) / k of the piece's segment. Computed once
-  /// per configuration for all k + 1 fractions of a segment by the recurrence the cover is built with:
+  /// Derivatives of the cross-section frame at arc fraction (index + end) / k of the piece's segment. Computed per
+  /// configuration, for fractions 0 .. (index + end) / k of a segment as far as the queries need them, by the
+  /// recurrence the cover is built with:
   /// T_{i+1} = T_i S (S the constant sub-arc transform), so in the world D_{i+1} = D_i + W_i x (R_i s) + R_i ds and
   /// W_{i+1} = W_i + R_i ws (ds, ws: S's derivatives; D_0 = W_0 = 0, the segment's base does not depend on its own
   /// (u, v)). One trigonometric evaluation per segment instead of one per piece end.
@@ -95,27 +106,30 @@ struct DistanceEvaluator::Impl {
     const BodyPiece& p = cover.piece(piece);
     const int s = p.segment;
     CrossSectionDerivatives* d = &deriv[static_cast<size_t>(s * (k + 1))];
+    SubArcStep& sa = deriv_step[s];
     if (deriv_stamp[s] != stamp) {
       const SegmentState& st = data.seg[s];
-      Frame step;
-      Eigen::Vector3d ds[2], ws[2];
-      segmentLocalFrame(model.segment(s).length, 1.0 / k, st.u, st.v, step, ds, ws);
+      segmentLocalFrame(model.segment(s).length, 1.0 / k, st.u, st.v, sa.step, sa.ds, sa.ws);
       for (int c = 0; c < 2; ++c) d[0].D[c].setZero(), d[0].W[c].setZero();
-      for (int i = 0; i < k; ++i) {
-        const CrossSection& cs = cover.piece(s * k + i).cs[0];
-        Eigen::Matrix3d Ri;
-        Ri.col(0) = cs.e1;
-        Ri.col(1) = cs.e2;
-        Ri.col(2) = cs.e1.cross(cs.e2);
-        const Eigen::Vector3d rs = Ri * step.p;
-        for (int c = 0; c < 2; ++c) {
-          d[i + 1].D[c] = d[i].D[c] + d[i].W[c].cross(rs) + Ri * ds[c];
-          d[i + 1].W[c] = d[i].W[c] + Ri * ws[c];
-        }
-      }
+      deriv_done[s] = 0;
       deriv_stamp[s] = stamp;
     }
-    return d[p.index + end];
+    // The recurrence is run only as far as this query needs (pieces near the segment's base need few steps).
+    const int want = p.index + end;
+    for (int i = deriv_done[s]; i < want; ++i) {
+      const CrossSection& cs = cover.piece(s * k + i).cs[0];
+      Eigen::Matrix3d Ri;
+      Ri.col(0) = cs.e1;
+      Ri.col(1) = cs.e2;
+      Ri.col(2) = cs.e1.cross(cs.e2);
+      const Eigen::Vector3d rs = Ri * sa.step.p;
+      for (int c = 0; c < 2; ++c) {
+        d[i + 1].D[c] = d[i].D[c] + d[i].W[c].cross(rs) + Ri * sa.ds[c];
+        d[i + 1].W[c] = d[i].W[c] + Ri * sa.ws[c];
+      }
+    }
+    deriv_done[s] = std::max(deriv_done[s], want);
+    return d[want];
   }
 
   /// d distance / d q of a pair: -n . (velocity of the body witness), the witness being the convex combination
@@ -244,19 +258,6 @@ void DistanceEvaluator::pairDistance(const RobotModel& model, KinematicsData& da
   PartShape B;
   B.set(cp, ob.poseAt(t) * cp.pose);
   const double no_stop = std::numeric_limits<double>::infinity();
-  const Impl::Warm* we = options_.warm_start ? &impl_->warmEntry(obstacles, piece, obstacle, part) : nullptr;
-  const bool have_warm = we && we->n > 0;
-  if (cp.type == ShapeType::Cylinder && !have_warm) {
-    // A cylinder's curved rim makes GJK from the centres take ~10 iterations. A better first direction (used only
-    // without a warm start): between the closest points of the piece's chord and the cylinder's axis segment.
-    const BodyPiece& bp = impl_->cover.piece(piece);
-    const Eigen::Vector3d ax = B.cylinder.R.col(2) * B.cylinder.half_height;
-    const Eigen::Vector3d dir = segmentSegmentDirection(bp.cs[0].c, bp.cs[1].c, B.cylinder.p - ax, B.cylinder.p + ax);
-    if (dir.squaredNorm() > 1e-24) {
-      narrow(model, data, piece, B, ob.velocityAt(t), obstacle, part, gradient, chart, &dir, no_stop, obstacles, out);
-      return;
-    }
-  }
   narrow(model, data, piece, B, ob.velocityAt(t), obstacle, part, gradient, chart, nullptr, no_stop, obstacles, out);
 }
 
@@ -343,10 +344,20 @@ void DistanceEvaluator::narrow(const RobotModel& model, KinematicsData& data, in
                                const Eigen::Vector3d* hint, double stop_above, const std::vector<Obstacle>& obstacles,
                                PairDistance& out) const {
   // Warm start: the pair's cached final simplex; else, if `out` holds this same pair's previous narrow-phase
-  // result, its normal; else the hint (pairDistance: for a cylinder, chord to axis), else the centres.
+  // result, its normal; else the hint, or for a cylinder the chord-to-axis direction, else the centres.
   Impl::Warm* wm = options_.warm_start ? &impl_->warmEntry(obstacles, piece, obstacle, part) : nullptr;
   const bool warm = options_.warm_start && out.piece == piece && out.obstacle == obstacle && out.part == part &&
                     !out.culled && out.trusted && out.distance > 0.0;
+  const bool simplex = wm && wm->n > 0;
+  Eigen::Vector3d cylinder_dir;
+  if (!warm && !hint && !simplex && B.type == ShapeType::Cylinder) {
+    // A cylinder's curved rim makes GJK from the centres take ~10 iterations. A better first direction (used only
+    // without a warm start): between the closest points of the piece's chord and the cylinder's axis segment.
+    const BodyPiece& bp = impl_->cover.piece(piece);
+    const Eigen::Vector3d ax = B.cylinder.R.col(2) * B.cylinder.half_height;
+    cylinder_dir = segmentSegmentDirection(bp.cs[0].c, bp.cs[1].c, B.cylinder.p - ax, B.cylinder.p + ax);
+    if (cylinder_dir.squaredNorm() > 1e-24) hint = &cylinder_dir;
+  }
   const Eigen::Vector3d warm_dir = warm ? out.normal : hint ? *hint : Eigen::Vector3d::Zero();
   out.piece = piece;
   out.obstacle = obstacle;
@@ -356,7 +367,6 @@ void DistanceEvaluator::narrow(const RobotModel& model, KinematicsData& data, in
   const PieceShape A = impl_->cover.shape(piece);
   gjk::Options opt = impl_->gopt;
   opt.stop_above = stop_above;
-  const bool simplex = wm && wm->n > 0;
   gjk::SignedResult r;
   const Eigen::Vector3d dir0 = warm || hint ? warm_dir : Eigen::Vector3d(B.center() - A.center());
   // A cylinder pair first tries its axis, unless its last query (warm) found the caps or rims closest.
@@ -400,26 +410,22 @@ void DistanceEvaluator::narrow(const RobotModel& model, KinematicsData& data, in
 }
 
 namespace {
-/// Distance from point x to segment [a, b].
-double pointSegmentDistance(const Eigen::Vector3d& x, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-  const Eigen::Vector3d ab = b - a;
-  const double L2 = ab.squaredNorm();
-  const double t = L2 > 0.0 ? std::clamp((x - a).dot(ab) / L2, 0.0, 1.0) : 0.0;
-  return (a + t * ab - x).norm();
-}
-
 /// Distance [m] from point x (world) to a box, cylinder or capsule part `cp` placed at `F` (world), in closed form in
 /// the part frame; 0 inside. Other types: 0 (no information; spheres and polytopes keep their bounding spheres).
 double pointPartDistance(const ConvexPart& cp, const Frame& F, const Eigen::Vector3d& x) {
   const Eigen::Vector3d q = F.R.transpose() * (x - F.p);
   switch (cp.type) {
     case ShapeType::Box: return (q.cwiseAbs() - 0.5 * cp.size).cwiseMax(0.0).norm();
-    case ShapeType::Cylinder:
-      return std::hypot(std::max(0.0, std::hypot(q.x(), q.y()) - cp.radius),
-                        std::max(0.0, std::abs(q.z()) - 0.5 * cp.height));
+    // Plain square roots, not std::hypot (a libm call, measurable here): the coordinates are metres, far from
+    // overflow or underflow of their squares.
+    case ShapeType::Cylinder: {
+      const double dr = std::max(0.0, std::sqrt(q.x() * q.x() + q.y() * q.y()) - cp.radius);
+      const double dz = std::max(0.0, std::abs(q.z()) - 0.5 * cp.height);
+      return std::sqrt(dr * dr + dz * dz);
+    }
     case ShapeType::Capsule: {
-      const double z = std::clamp(q.z(), -0.5 * cp.height, 0.5 * cp.height);
-      return std::max(0.0, std::hypot(q.x(), q.y(), q.z() - z) - cp.radius);
+      const double z = q.z() - std::clamp(q.z(), -0.5 * cp.height, 0.5 * cp.height);
+      return std::max(0.0, std::sqrt(q.x() * q.x() + q.y() * q.y() + z * z) - cp.radius);
     }
     default: return 0.0;
   }
@@ -441,32 +447,40 @@ void DistanceEvaluator::allPairs(const RobotModel& model, KinematicsData& data, 
   auto& radii = impl_->obstacle_radius;
   auto& vel = impl_->obstacle_velocity;
   if (poses.size() < obstacles.size()) poses.resize(obstacles.size()), radii.resize(obstacles.size()), vel.resize(obstacles.size());
-  for (size_t o = 0; o < obstacles.size(); ++o) {
+  // Per part: its world frame and bounding radius, once per call (they do not depend on the piece).
+  auto& part_pose = impl_->part_pose;
+  auto& part_radius = impl_->part_radius;
+  if (part_pose.size() < parts) part_pose.resize(parts), part_radius.resize(parts);
+  for (size_t o = 0, j = 0; o < obstacles.size(); ++o) {
     poses[o] = obstacles[o].poseAt(t);
     radii[o] = obstacles[o].boundingRadius();
     vel[o] = gradients ? obstacles[o].velocityAt(t) : Eigen::Vector3d::Zero();
+    for (const ConvexPart& cp : obstacles[o].parts) {
+      part_pose[j] = poses[o] * cp.pose;
+      part_radius[j++] = cp.bounding_radius > 0.0 ? cp.bounding_radius : computePartBoundingRadius(cp);
+    }
   }
   PartShape shape;
   size_t idx = 0;
   for (int pi = 0; pi < np; ++pi) {
     const BodyPiece& piece = impl_->cover.piece(pi);
-    for (int oi = 0; oi < static_cast<int>(obstacles.size()); ++oi) {
+    for (int oi = 0, j = 0; oi < static_cast<int>(obstacles.size()); ++oi) {
       const Obstacle& ob = obstacles[oi];
       const Frame& W = poses[oi];
-      // Two lower bounds: bounding spheres, then the obstacle's bounding sphere against the piece's capsule (its
-      // backbone chord + R contains it).
+      // Two lower bounds: bounding spheres, then the obstacle's bounding sphere against the piece's bounding
+      // cylinder (pieceCylinderDistance()).
       double gap_o = (W.p - piece.sphere_c).norm() - piece.sphere_r - radii[oi];
-      if (gap_o <= cutoff) gap_o = std::max(gap_o, pointSegmentDistance(W.p, piece.cs[0].c, piece.cs[1].c) - piece.R - radii[oi]);
-      for (int k = 0; k < static_cast<int>(ob.parts.size()); ++k) {
+      if (gap_o <= cutoff) gap_o = std::max(gap_o, pieceCylinderDistance(piece, W.p) - radii[oi]);
+      for (int k = 0; k < static_cast<int>(ob.parts.size()); ++k, ++j) {
         PairDistance& pd = out.pairs[idx++];
         const ConvexPart& cp = ob.parts[k];
-        const Frame F = W * cp.pose;  // the part in the world
+        const Frame& F = part_pose[j];  // the part in the world
         const Eigen::Vector3d& pc = F.p;
-        const double rp = cp.bounding_radius > 0.0 ? cp.bounding_radius : computePartBoundingRadius(cp);
+        const double rp = part_radius[j];
         double gap = gap_o;
         if (gap <= cutoff && ob.parts.size() > 1) {
           gap = (pc - piece.sphere_c).norm() - piece.sphere_r - rp;
-          if (gap <= cutoff) gap = std::max(gap, pointSegmentDistance(pc, piece.cs[0].c, piece.cs[1].c) - piece.R - rp);
+          if (gap <= cutoff) gap = std::max(gap, pieceCylinderDistance(piece, pc) - rp);
         }
         // Third: the piece's bounding sphere against the part itself (closed forms; a box's or a cylinder's
         // bounding sphere is loose near its faces).
@@ -476,6 +490,9 @@ void DistanceEvaluator::allPairs(const RobotModel& model, KinematicsData& data, 
         // (such a pair is culled with that bound). Measured: this is cheaper than first bounding them by the piece's
         // capsule (chord + R) against the part, which the pairs within the cut-off pay for nothing.
         if (gap > cutoff) {
+          const Eigen::Vector3d dc = pc - piece.sphere_c;
+          const double nc = dc.norm();
+          const Eigen::Vector3d u = nc > 0.0 ? Eigen::Vector3d((1.0 / nc) * dc) : Eigen::Vector3d::UnitZ();
           pd.piece = pi;
           pd.segment = piece.segment;
           pd.obstacle = oi;
@@ -483,8 +500,6 @@ void DistanceEvaluator::allPairs(const RobotModel& model, KinematicsData& data, 
           pd.culled = true;
           pd.trusted = true;
           pd.distance = gap;
-          Eigen::Vector3d u = pc - piece.sphere_c;
-          u = u.squaredNorm() > 0.0 ? Eigen::Vector3d(u.normalized()) : Eigen::Vector3d::UnitZ();
           pd.normal = u;
           pd.point_on_body = piece.sphere_c + piece.sphere_r * u;
           pd.point_on_obstacle = pc - rp * u;

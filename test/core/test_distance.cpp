@@ -135,6 +135,48 @@ TEST(BodyCover, PiecesContainTheExactTube) {
   }
 }
 
+TEST(BodyCover, BoundingSphereAndCylinderHoldEveryVertexAndAreTight) {
+  // The broad phase's two bounding volumes of a piece, set per segment in update() from the sub-arc transform: the
+  // sphere (pieceSphereRadius()) and the cylinder about the chord (pieceCylinderDistance()). Every vertex of every
+  // piece must be inside both (then their hull is: both are convex), the segment-constant radius must equal the
+  // per-piece formula, and at the straight pose both are exact (a vertex on the sphere, vertices on the end caps).
+  const RobotModel m = test::prototype();
+  KinematicsData d(m);
+  for (int k : {2, 12}) {
+    BodyCover cover(m, k, 24);
+    std::vector<Eigen::VectorXd> qs = configurations(m, 6);
+    qs.push_back(Eigen::VectorXd::Zero(m.numJoints()));
+    for (size_t qi = 0; qi < qs.size(); ++qi) {
+      forwardKinematics(m, d, qs[qi], true);
+      cover.update(m, d);
+      for (int i = 0; i < cover.numPieces(); ++i) {
+        const BodyPiece& p = cover.piece(i);
+        const PieceShape ps = cover.shape(i);
+        EXPECT_NEAR(p.sphere_r, pieceSphereRadius(p), 1e-12) << "piece " << i;
+        EXPECT_LT(p.sphere_r, 0.5 * (p.cs[1].c - p.cs[0].c).norm() + p.R + 1e-12);  // never looser than h + R
+        double far = 0.0, axial = 0.0;
+        for (int id = 0; id < 2 * ps.m; ++id) {
+          const Eigen::Vector3d v = ps.vertex(id);
+          far = std::max(far, (v - p.sphere_c).norm());
+          axial = std::max(axial, std::abs((v - p.sphere_c).dot(p.axis)));
+          EXPECT_EQ(pieceCylinderDistance(p, v), 0.0) << "k " << k << " configuration " << qi << " piece " << i
+                                                      << " vertex " << id << " outside the bounding cylinder";
+        }
+        EXPECT_LE(far, p.sphere_r) << "k " << k << " configuration " << qi << " piece " << i;
+        EXPECT_LE(axial, p.half_length);
+        if (qi + 1 == qs.size()) {  // straight: sqrt(h^2 + R^2) and h exactly
+          EXPECT_NEAR(far, p.sphere_r, 1e-12);
+          EXPECT_NEAR(axial, p.half_length, 1e-12);
+        }
+        // Points just outside the cylinder along its axis and across it are at their closed-form distance.
+        const Eigen::Vector3d across = p.cs[0].e1 - p.cs[0].e1.dot(p.axis) * p.axis;
+        EXPECT_NEAR(pieceCylinderDistance(p, p.sphere_c + (p.half_length + 0.01) * p.axis), 0.01, 1e-12);
+        EXPECT_NEAR(pieceCylinderDistance(p, p.sphere_c + (p.R + 0.02) * across.normalized()), 0.02, 1e-9);
+      }
+    }
+  }
+}
+
 TEST(BodyCover, OverApproximationIsBelowOneMillimetreAtTheDefaults) {
   const RobotModel m = test::prototype();
   KinematicsData d(m);

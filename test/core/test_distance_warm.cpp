@@ -60,10 +60,10 @@ void expectSameAnswers(const DistanceResult& a, const DistanceResult& b, double 
     } else {
       ++culled;
       // A culled pair reports a lower bound above the cut-off; the other one's value is then above it too.
-      if (x.culled) EXPECT_GT(x.distance, cutoff);
-      if (y.culled) EXPECT_GT(y.distance, cutoff);
-      if (x.culled && !y.culled) EXPECT_LE(x.distance, y.distance + 1e-9);
-      if (y.culled && !x.culled) EXPECT_LE(y.distance, x.distance + 1e-9);
+      if (x.culled) { EXPECT_GT(x.distance, cutoff); }
+      if (y.culled) { EXPECT_GT(y.distance, cutoff); }
+      if (x.culled && !y.culled) { EXPECT_LE(x.distance, y.distance + 1e-9); }
+      if (y.culled && !x.culled) { EXPECT_LE(y.distance, x.distance + 1e-9); }
     }
   }
 }

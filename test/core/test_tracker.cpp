@@ -311,7 +311,9 @@ TEST_F(TrackerTest, StartInCollisionRecoversClearanceFirst) {
     ASSERT_NE(r.status, TrackStatus::INVALID_INPUT);
     ASSERT_NE(r.status, TrackStatus::HOLD) << r.message;
     // The tracker's clearance never gets worse during a recovery, and it is conservative.
-    if (r.status == TrackStatus::RECOVERING) EXPECT_GE(r.min_clearance, prev - 1e-7) << "step " << i << " made clearance worse";
+    if (r.status == TrackStatus::RECOVERING) {
+      EXPECT_GE(r.min_clearance, prev - 1e-7) << "step " << i << " made clearance worse";
+    }
     EXPECT_LE(r.min_clearance, test::exactMinClearance(model, r.q, obs, 0.0) + 1e-6);
     if (r.status == TrackStatus::RECOVERING) {
       EXPECT_FALSE(r.message.empty());

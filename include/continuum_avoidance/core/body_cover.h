@@ -71,9 +71,25 @@ struct BodyPiece {
   CrossSection cs[2];        ///< end polygons at f0 and f1
   double R = 0.0;            ///< [m] polygon circumradius R' = r' / cos(pi/m)
   double dR_dtheta = 0.0;    ///< [m/rad] dR'/dtheta of the segment
-  Eigen::Vector3d sphere_c = Eigen::Vector3d::Zero();  ///< bounding sphere centre [m]
-  double sphere_r = 0.0;     ///< bounding sphere radius [m]
+  Eigen::Vector3d sphere_c = Eigen::Vector3d::Zero();  ///< bounding sphere centre [m]: the chord's midpoint
+  double sphere_r = 0.0;     ///< bounding sphere radius [m] (pieceSphereRadius())
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();  ///< unit chord direction (cs[0].c toward cs[1].c)
+  double half_length = 0.0;  ///< [m] half length of the bounding cylinder (pieceCylinderDistance())
 };
+
+/// \brief Radius [m] of a sphere about the midpoint of the piece's chord that contains the piece: with h the half
+/// chord and w_a = c_a - midpoint, max over the two polygons a of sqrt(h^2 + R'^2 + 2 R' |w_a projected onto polygon
+/// a's plane|), which bounds every vertex (hence their hull). About sqrt(h^2 + R'^2) (the chord is all but normal to
+/// the end disks), 5 mm less than h + R' for the prototype's pieces, so the broad phase culls more pairs.
+double pieceSphereRadius(const BodyPiece& p);
+
+/// \brief A lower bound of the distance [m] from point x to the piece (0 inside): the distance from x to the solid
+/// cylinder about the chord (centre sphere_c, unit axis `axis`) of radius R' and half length `half_length` =
+/// h + R' max_a |n_a x axis| (h the half chord, n_a polygon a's normal). The cylinder holds the piece: a vertex
+/// c_a + R' e of polygon a (e a unit vector normal to n_a, c_a = sphere_c -/+ h axis) is at most R' from the chord's
+/// line and its axial offset from c_a is R' |e . axis| <= R' |n_a x axis|. Much tighter than the sphere along the
+/// axis (half length about 8 mm against a 34 mm sphere radius for the prototype's pieces).
+double pieceCylinderDistance(const BodyPiece& p, const Eigen::Vector3d& x);
 
 /// \brief Grown disk radius r' [m] of a segment of length L [m], disk radius r [m], bent by theta [rad], cut into k
 /// pieces (the formula above), and its derivative with respect to theta (if non-null). Finite for theta in
@@ -93,7 +109,6 @@ struct PieceShape {
   const double* cos_psi = nullptr;  ///< m unit-polygon vertex directions
   const double* sin_psi = nullptr;
   int m = 0;
-  double cos_pi_m = 1.0;  ///< cos(pi / m): a polygon's best vertex value is within this factor of its disk's
   /// \brief Last support vertex of each polygon (-1: none yet). A query's successive directions are close, so
   /// support() hill-climbs from there (exact: the vertex value on a regular polygon is unimodal around it) instead
   /// of locating the vertex by angle. Per-query state: take a fresh PieceShape (BodyCover::shape()) per query.
@@ -116,7 +131,7 @@ class BodyCover {
   /// \brief Rebuilds every piece for the configuration in `data` (after forwardKinematics*()).
   void update(const RobotModel& model, const KinematicsData& data);
   const BodyPiece& piece(int i) const { return pieces_[i]; }
-  PieceShape shape(int i) const { return PieceShape{&pieces_[i], cos_.data(), sin_.data(), m_, cos_pi_m_}; }
+  PieceShape shape(int i) const { return PieceShape{&pieces_[i], cos_.data(), sin_.data(), m_}; }
   /// \brief Unit polygon vertex direction j in the cross-section frame.
   double cosPsi(int j) const { return cos_[j]; }
   double sinPsi(int j) const { return sin_[j]; }
@@ -125,7 +140,6 @@ class BodyCover {
   int k_, m_;
   std::vector<BodyPiece> pieces_;
   std::vector<double> cos_, sin_;
-  double cos_pi_m_ = 1.0;
 };
 
 }  // namespace continuum_avoidance

@@ -109,8 +109,9 @@ class DistanceEvaluator {
                     int obstacle, int part, double t, bool gradient, Chart chart, PairDistance& out) const;
 
   /// \brief Every pair, with the broad phase: pairs whose bounding-sphere gap exceeds broad_phase_cutoff are culled
-  /// (distance = that gap, a lower bound), and so are pairs whose closed-form bound (the piece's bounding sphere
-  /// against a box, cylinder or capsule part) exceeds it, and pairs whose GJK lower bound exceeds it (GJK stops there:
+  /// (distance = that gap, a lower bound), and so are pairs whose gap between the piece's bounding cylinder
+  /// (pieceCylinderDistance()) and the part's bounding sphere exceeds it, pairs whose closed-form bound (the piece's
+  /// bounding sphere against a box, cylinder or capsule part) exceeds it, and pairs whose GJK lower bound exceeds it (GJK stops there:
   /// distance = that bound; gradient zero). Every pair with distance <= broad_phase_cutoff is exact. Fills `out`.
   void allPairs(const RobotModel& model, KinematicsData& data, const std::vector<Obstacle>& obstacles, double t,
                 bool gradients, Chart chart, DistanceResult& out) const;
