@@ -206,13 +206,15 @@ void DistanceEvaluator::pieceBoundingSphere(int piece, Eigen::Vector3d& center, 
 }
 
 namespace {
-/// q - p for the closest points p on segment [p1, q1] and q on [p2, q2] (Ericson, Real-Time Collision Detection,
-/// 5.1.9); zero for intersecting segments.
+/// q - p for the closest points p on segment [p1, q1] and q = p2 + t (q2 - p2) on [p2, q2] (Ericson, Real-Time
+/// Collision Detection, 5.1.9); zero for intersecting segments. t into `t_out` if non-null.
 Eigen::Vector3d segmentSegmentDirection(const Eigen::Vector3d& p1, const Eigen::Vector3d& q1,
-                                        const Eigen::Vector3d& p2, const Eigen::Vector3d& q2) {
+                                        const Eigen::Vector3d& p2, const Eigen::Vector3d& q2,
+                                        double* t_out = nullptr) {
   const Eigen::Vector3d d1 = q1 - p1, d2 = q2 - p2, r = p1 - p2;
   const double a = d1.squaredNorm(), e = d2.squaredNorm(), f = d2.dot(r);
   double s = 0.0, t = 0.0;
+  if (t_out) *t_out = 0.0;
   if (a <= 1e-300 && e <= 1e-300) return p2 - p1;
   if (a <= 1e-300) {
     t = std::clamp(f / e, 0.0, 1.0);
@@ -228,6 +230,7 @@ Eigen::Vector3d segmentSegmentDirection(const Eigen::Vector3d& p1, const Eigen::
       else if (t > 1.0) t = 1.0, s = std::clamp((b - c) / a, 0.0, 1.0);
     }
   }
+  if (t_out) *t_out = t;
   return (p2 + t * d2) - (p1 + s * d1);
 }
 }  // namespace
@@ -276,9 +279,11 @@ namespace {
 /// upper bound: dist(A, C) is bracketed by GJK's [lower, upper] (gap <= tolerance) minus the radius. That is the
 /// case whenever the closest point of the axis is inside the segment (the lateral surface faces the piece).
 ///
-/// Returns false (r untouched) when neither applies (a rim closest, the capsule overlapping A, no convergence).
+/// Returns false (r untouched) when neither applies (a rim closest, the capsule overlapping A, no convergence), or
+/// when the cap does not and `try_axis` is false (the caller's guess that no lateral point is closest: speed only).
 bool cylinderShortcut(const PieceShape& A, const gjk::CylinderShape& C, const gjk::Options& opt,
-                      const Eigen::Vector3d& dir0, const Eigen::Vector3d* warm, int n_warm, gjk::SignedResult& r) {
+                      const Eigen::Vector3d& dir0, const Eigen::Vector3d* warm, int n_warm, bool try_axis,
+                      gjk::SignedResult& r) {
   const Eigen::Vector3d axis = C.R.col(2);
   {
     const double side = (A.center() - C.p).dot(axis) >= 0.0 ? 1.0 : -1.0;
@@ -307,6 +312,7 @@ bool cylinderShortcut(const PieceShape& A, const gjk::CylinderShape& C, const gj
       }
     }
   }
+  if (!try_axis) return false;
   const gjk::SegmentShape S{C.p - C.half_height * axis, C.p + C.half_height * axis};
   gjk::Options o = opt;
   o.stop_above = opt.stop_above + C.radius;
@@ -350,13 +356,18 @@ void DistanceEvaluator::narrow(const RobotModel& model, KinematicsData& data, in
                     !out.culled && out.trusted && out.distance > 0.0;
   const bool simplex = wm && wm->n > 0;
   Eigen::Vector3d cylinder_dir;
-  if (!warm && !hint && !simplex && B.type == ShapeType::Cylinder) {
+  bool axis_interior = true;  // the axis point closest to the piece's chord is inside the axis segment
+  if (!simplex && B.type == ShapeType::Cylinder) {
     // A cylinder's curved rim makes GJK from the centres take ~10 iterations. A better first direction (used only
-    // without a warm start): between the closest points of the piece's chord and the cylinder's axis segment.
+    // without a warm start): between the closest points of the piece's chord and the cylinder's axis segment. Where
+    // that axis point is an end of the segment, a cap or a rim faces the piece: the axis shortcut (which needs the
+    // lateral surface closest) is not tried.
     const BodyPiece& bp = impl_->cover.piece(piece);
     const Eigen::Vector3d ax = B.cylinder.R.col(2) * B.cylinder.half_height;
-    cylinder_dir = segmentSegmentDirection(bp.cs[0].c, bp.cs[1].c, B.cylinder.p - ax, B.cylinder.p + ax);
-    if (cylinder_dir.squaredNorm() > 1e-24) hint = &cylinder_dir;
+    double t_axis = 0.5;
+    cylinder_dir = segmentSegmentDirection(bp.cs[0].c, bp.cs[1].c, B.cylinder.p - ax, B.cylinder.p + ax, &t_axis);
+    axis_interior = t_axis > 0.0 && t_axis < 1.0;
+    if (!warm && !hint && cylinder_dir.squaredNorm() > 1e-24) hint = &cylinder_dir;
   }
   const Eigen::Vector3d warm_dir = warm ? out.normal : hint ? *hint : Eigen::Vector3d::Zero();
   out.piece = piece;
@@ -369,10 +380,10 @@ void DistanceEvaluator::narrow(const RobotModel& model, KinematicsData& data, in
   opt.stop_above = stop_above;
   gjk::SignedResult r;
   const Eigen::Vector3d dir0 = warm || hint ? warm_dir : Eigen::Vector3d(B.center() - A.center());
-  // A cylinder pair first tries its axis, unless its last query (warm) found the caps or rims closest.
+  // A cylinder pair first tries its shortcuts, unless its last query (warm) found the rims closest.
   const bool try_axis = B.type == ShapeType::Cylinder && (!simplex || wm->axis);
   const bool by_axis = try_axis && cylinderShortcut(A, B.cylinder, opt, dir0, simplex ? wm->dir : nullptr,
-                                                  simplex ? wm->n : 0, r);
+                                                  simplex ? wm->n : 0, axis_interior, r);
   opt.face_closure = opt.vertex_closure = B.type == ShapeType::Cylinder;
   if (!by_axis)
     r = gjk::signedDistance(A, 0.0, B, B.radius, opt, warm || hint ? &warm_dir : nullptr, simplex ? wm->dir : nullptr,
