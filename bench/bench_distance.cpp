@@ -178,11 +178,13 @@ void BM_FullBody3Obstacles(benchmark::State& st) {
     std::vector<Obstacle> obstacles;
   };
   std::vector<Scenario> sc;
+  rng.seed(7);  // the same scenes for every cover and cut-off (rows are compared with each other)
   DistanceOptions exact = o;
   exact.broad_phase_cutoff = 1e9;
   DistanceEvaluator check(model(), exact);
   DistanceResult tmp;
-  while (sc.size() < 64) {
+  const size_t kScenes = 256;  // scenes per run (the figure's scene-to-scene spread is then a few per cent)
+  while (sc.size() < kScenes) {
     Scenario s;
     s.uv = randomUV();
     forwardKinematicsUV(model(), d, s.uv, true);
@@ -211,7 +213,7 @@ void BM_FullBody3Obstacles(benchmark::State& st) {
   for (auto _ : st) {
     // Random: a new configuration and scene each call. Tracking: 16 calls per scene at configurations 1 mrad
     // apart (as the ~15 evaluations of one SLSQP control step), the same result buffer warm-starting GJK.
-    const Scenario& s = sc[tracking ? (i >> 4) & 63 : i & 63];
+    const Scenario& s = sc[(tracking ? i >> 4 : i) % kScenes];
     uv = s.uv;
     if (tracking) uv += 1e-3 * static_cast<double>(i & 15) * dir;
     ++i;
@@ -270,8 +272,9 @@ double measuredOverApproximation(int k, int m) {
   return worst;
 }
 
-const std::vector<std::pair<int, int>> kCovers = {{8, 16}, {10, 16}, {10, 24}, {12, 16}, {12, 20},
-                                                  {12, 24}, {14, 20}, {16, 16}, {16, 24}, {8, 32}};
+const std::vector<std::pair<int, int>> kCovers = {{8, 16}, {10, 16}, {10, 24}, {10, 32}, {11, 24}, {11, 32},
+                                                  {12, 16}, {12, 20}, {12, 24}, {14, 20}, {16, 16}, {16, 24},
+                                                  {8, 32}, {9, 32}};
 
 /// Console output plus a record of every run's CPU time [ns] by name.
 class Recorder : public benchmark::ConsoleReporter {
@@ -302,18 +305,21 @@ int main(int argc, char** argv) {
     }
     benchmark::RegisterBenchmark("PairWithGradient", BM_PairWithGradient)->Args({s, 0, K, M});
   }
-  for (const auto& km : kCovers) {
-    benchmark::RegisterBenchmark("Pair", BM_Pair)->Args({0, 0, km.first, km.second});
-    benchmark::RegisterBenchmark("Pair", BM_Pair)->Args({1, 0, km.first, km.second});
-    benchmark::RegisterBenchmark("FullBody3Obstacles", BM_FullBody3Obstacles)->Args({km.first, km.second, 100, 0})->Unit(benchmark::kMicrosecond);
-    benchmark::RegisterBenchmark("SetConfiguration", BM_SetConfiguration)->Args({km.first, km.second});
-  }
   const int def_cut = static_cast<int>(std::lround(1e3 * def.broad_phase_cutoff));  // [mm]
   // The tracker's own cut-off: min(broad_phase_cutoff, safety_margin + candidate_cutoff + 0.005) with the shipped
   // defaults (tracker.cpp), 25 mm for the 5 mm margin of every shipped scenario.
   const TrackerOptions tdef;
   const int trk_cut = static_cast<int>(std::lround(
       1e3 * std::min(tdef.distance.broad_phase_cutoff, tdef.safety_margin + tdef.candidate_cutoff + 0.005)));
+  for (const auto& km : kCovers) {
+    benchmark::RegisterBenchmark("Pair", BM_Pair)->Args({0, 0, km.first, km.second});
+    benchmark::RegisterBenchmark("Pair", BM_Pair)->Args({1, 0, km.first, km.second});
+    benchmark::RegisterBenchmark("FullBody3Obstacles", BM_FullBody3Obstacles)->Args({km.first, km.second, 100, 0})->Unit(benchmark::kMicrosecond);
+    if (km.first != K || km.second != M)  // the default's are registered below, with the other cut-offs
+      for (int tracking : {0, 1})
+        benchmark::RegisterBenchmark("FullBody3Obstacles", BM_FullBody3Obstacles)->Args({km.first, km.second, trk_cut, tracking})->Unit(benchmark::kMicrosecond);
+    benchmark::RegisterBenchmark("SetConfiguration", BM_SetConfiguration)->Args({km.first, km.second});
+  }
   std::vector<int> cuts = {100, 50, 30, 20, 10};
   for (int c : {def_cut, trk_cut})
     if (std::find(cuts.begin(), cuts.end(), c) == cuts.end()) cuts.push_back(c);
@@ -341,14 +347,17 @@ int main(int argc, char** argv) {
                   ours > 0 && fcl > 0 ? fcl / ours : 0.0);
     }
   std::printf("\nCover accuracy/speed (theta = theta_max; over-approximation measured against the exact tube)\n");
-  std::printf("%4s %4s %12s %14s %12s %14s %12s\n", "k", "m", "over_mm", "sphere_pair_ns", "box_pair_ns",
-              "full_body_us", "set_conf_ns");
+  std::printf("(full body: random configurations at a 100 mm cut-off, and random / tracking at the tracker's %d mm)\n", trk_cut);
+  std::printf("%4s %4s %12s %14s %12s %14s %14s %14s %12s\n", "k", "m", "over_mm", "sphere_pair_ns", "box_pair_ns",
+              "full_body_us", "at_trk_cut_us", "trk_warm_us", "set_conf_ns");
   for (const auto& km : kCovers) {
     const std::string a = "/" + std::to_string(km.first) + "/" + std::to_string(km.second);
     if (get("Pair/0/0" + a) < 0.0) continue;  // filtered out (--benchmark_filter): skip the slow accuracy scan
-    std::printf("%4d %4d %12.3f %14.1f %12.1f %14.2f %12.1f\n", km.first, km.second,
+    const std::string t = "FullBody3Obstacles" + a + "/" + std::to_string(trk_cut);
+    std::printf("%4d %4d %12.3f %14.1f %12.1f %14.2f %14.2f %14.2f %12.1f\n", km.first, km.second,
                 1e3 * measuredOverApproximation(km.first, km.second), get("Pair/0/0" + a), get("Pair/1/0" + a),
-                get("FullBody3Obstacles" + a + "/100/0") * 1e-3, get("SetConfiguration" + a));
+                get("FullBody3Obstacles" + a + "/100/0") * 1e-3, get(t + "/0") * 1e-3, get(t + "/1") * 1e-3,
+                get("SetConfiguration" + a));
   }
   std::printf("\nFull body (FK + pieces + all pairs with broad phase + gradients) vs 3 obstacles with 5-40 mm clearance, k = %d, m = %d, CPU us (DistanceOptions default cutoff %d mm; the tracker's %d mm)\n", K, M, def_cut, trk_cut);
   std::printf("%12s %14s %18s %14s\n", "cutoff_mm", "random_us", "tracking_warm_us", "narrow_pairs");

@@ -29,7 +29,7 @@ regularization: 1.0e-6      # m^2/rad^2, weight of 0.5 |q - q_prev|^2 in the obj
 max_evaluations: 100        # NLopt maxeval per step (default: 100)
 max_time: 0.002             # s, NLopt maxtime per step; must be < 1/rate (default: 0.002)
 tendon_stroke: 0.0          # optional; m, |delta_l| bound per tendon, 0 disables it (default: 0)
-pieces_per_segment: 12      # optional; convex pieces covering each segment (default: 12: <= 1 mm over the tube)
+pieces_per_segment: 10      # optional; convex pieces covering each segment (default: 10, with 32-sided end polygons: <= 0.91 mm over the tube)
 broad_phase_cutoff: 0.1     # optional; m, pairs farther apart than this are culled; must be > safety_margin (default: 0.1)
 candidate_cutoff: 0.015     # optional; m, pairs farther than this beyond their margin at the start of a step are left
                             # out of the NLP (the post-check of all pairs adds any that is violated) (default: 0.015)

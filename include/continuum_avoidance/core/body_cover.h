@@ -47,7 +47,7 @@
 /// frame's velocity (segmentLocalFrame derivatives, propagated through the proximal segments) plus the radial term
 /// dR'/dtheta dtheta/dq. Note that R' - r grows linearly with theta (the sagitta is linear in the curvature), so
 /// R'(u, v) has a cone point at the straight pose: there the gradient uses phi = 0 (a subgradient, bounded by
-/// L / (8 k^2) per rad, about 0.13 mm/rad at k = 12).
+/// L / (8 k^2) per rad, about 0.19 mm/rad at k = 10).
 
 #include <Eigen/Core>
 #include <vector>

@@ -32,9 +32,9 @@ struct PartShape;
 
 /// \brief Options of the distance queries.
 struct DistanceOptions {
-  int pieces_per_segment = 12;     ///< convex pieces per segment (k, >= 2); default chosen from bench_distance
-  int polygon_sides = 24;          ///< sides m of each piece's end polygons (>= 3); default chosen from bench_distance
-                                   ///< (k = 12, m = 24: the cover exceeds the exact tube by <= 0.80 mm at theta = 2)
+  int pieces_per_segment = 10;     ///< convex pieces per segment (k, >= 2); default chosen from bench_distance
+  int polygon_sides = 32;          ///< sides m of each piece's end polygons (>= 3); default chosen from bench_distance
+                                   ///< (k = 10, m = 32: the cover exceeds the exact tube by <= 0.91 mm at theta = 2)
   double broad_phase_cutoff = 0.04; ///< [m] pairs whose bounding spheres (or GJK lower bound) are farther apart than
                                    ///< this are culled (the tracker culls at min(this, margin + candidate_cutoff
                                    ///< + 5 mm): 0.025 m at its defaults)
