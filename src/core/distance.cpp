@@ -349,8 +349,9 @@ void DistanceEvaluator::narrow(const RobotModel& model, KinematicsData& data, in
                                const Eigen::Vector3d& velocity, int obstacle, int part, bool gradient, Chart chart,
                                const Eigen::Vector3d* hint, double stop_above, const std::vector<Obstacle>& obstacles,
                                PairDistance& out) const {
-  // Warm start: the pair's cached final simplex; else, if `out` holds this same pair's previous narrow-phase
-  // result, its normal; else the hint, or for a cylinder the chord-to-axis direction, else the centres.
+  // Warm start: the pair's cached final simplex; else the caller's hint (allPairs: toward the part's closest point
+  // to the piece's centre, in closed form); else, if `out` holds this same pair's previous narrow-phase result, its
+  // normal; else for a cylinder the chord-to-axis direction; else the centres.
   Impl::Warm* wm = options_.warm_start ? &impl_->warmEntry(obstacles, piece, obstacle, part) : nullptr;
   const bool warm = options_.warm_start && out.piece == piece && out.obstacle == obstacle && out.part == part &&
                     !out.culled && out.trusted && out.distance > 0.0;
@@ -369,7 +370,7 @@ void DistanceEvaluator::narrow(const RobotModel& model, KinematicsData& data, in
     axis_interior = t_axis > 0.0 && t_axis < 1.0;
     if (!warm && !hint && cylinder_dir.squaredNorm() > 1e-24) hint = &cylinder_dir;
   }
-  const Eigen::Vector3d warm_dir = warm ? out.normal : hint ? *hint : Eigen::Vector3d::Zero();
+  const Eigen::Vector3d warm_dir = hint ? *hint : warm ? out.normal : Eigen::Vector3d::Zero();
   out.piece = piece;
   out.obstacle = obstacle;
   out.part = part;
@@ -423,10 +424,16 @@ void DistanceEvaluator::narrow(const RobotModel& model, KinematicsData& data, in
 namespace {
 /// Distance [m] from point x (world) to a box, cylinder or capsule part `cp` placed at `F` (world), in closed form in
 /// the part frame; 0 inside. Other types: 0 (no information; spheres and polytopes keep their bounding spheres).
-double pointPartDistance(const ConvexPart& cp, const Frame& F, const Eigen::Vector3d& x) {
+/// Box and capsule: if `toward` is non-null, the vector from x to the part's closest point (world; zero inside).
+double pointPartDistance(const ConvexPart& cp, const Frame& F, const Eigen::Vector3d& x,
+                         Eigen::Vector3d* toward = nullptr) {
   const Eigen::Vector3d q = F.R.transpose() * (x - F.p);
   switch (cp.type) {
-    case ShapeType::Box: return (q.cwiseAbs() - 0.5 * cp.size).cwiseMax(0.0).norm();
+    case ShapeType::Box: {
+      const Eigen::Vector3d out = (q.cwiseAbs() - 0.5 * cp.size).cwiseMax(0.0);
+      if (toward) *toward = F.R * (-q.cwiseSign().cwiseProduct(out));
+      return out.norm();
+    }
     // Plain square roots, not std::hypot (a libm call, measurable here): the coordinates are metres, far from
     // overflow or underflow of their squares.
     case ShapeType::Cylinder: {
@@ -436,6 +443,7 @@ double pointPartDistance(const ConvexPart& cp, const Frame& F, const Eigen::Vect
     }
     case ShapeType::Capsule: {
       const double z = q.z() - std::clamp(q.z(), -0.5 * cp.height, 0.5 * cp.height);
+      if (toward) *toward = F.R * Eigen::Vector3d(-q.x(), -q.y(), -z);
       return std::max(0.0, std::sqrt(q.x() * q.x() + q.y() * q.y() + z * z) - cp.radius);
     }
     default: return 0.0;
@@ -495,8 +503,9 @@ void DistanceEvaluator::allPairs(const RobotModel& model, KinematicsData& data, 
         }
         // Third: the piece's bounding sphere against the part itself (closed forms; a box's or a cylinder's
         // bounding sphere is loose near its faces).
+        Eigen::Vector3d toward = Eigen::Vector3d::Zero();
         if (gap <= cutoff && cp.type != ShapeType::Sphere && cp.type != ShapeType::Convex)
-          gap = std::max(gap, pointPartDistance(cp, F, piece.sphere_c) - piece.sphere_r);
+          gap = std::max(gap, pointPartDistance(cp, F, piece.sphere_c, &toward) - piece.sphere_r);
         // The pairs left go to GJK on the piece itself, stopped as soon as its lower bound exceeds the cut-off
         // (such a pair is culled with that bound). Measured: this is cheaper than first bounding them by the piece's
         // capsule (chord + R) against the part, which the pairs within the cut-off pay for nothing.
@@ -521,8 +530,12 @@ void DistanceEvaluator::allPairs(const RobotModel& model, KinematicsData& data, 
           pd.ddt = gradients ? u.dot(vel[oi]) : 0.0;
         } else {
           shape.set(cp, F);
-          narrow(model, data, pi, shape, vel[oi], oi, k, gradients, chart, nullptr, cutoff + shape.radius, obstacles,
-                 pd);
+          // A box's or capsule's closest point to the piece's centre gives GJK its first direction (fewer iterations
+          // than from the centres), a sphere's centre its own; zero (the centre inside the part) gives none.
+          if (cp.type == ShapeType::Sphere) toward = pc - piece.sphere_c;
+          const bool hinted = toward.squaredNorm() > 1e-24;
+          narrow(model, data, pi, shape, vel[oi], oi, k, gradients, chart, hinted ? &toward : nullptr,
+                 cutoff + shape.radius, obstacles, pd);
         }
         if (pd.distance < out.min_distance) {
           out.min_distance = pd.distance;
