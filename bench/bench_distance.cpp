@@ -178,8 +178,10 @@ void BM_FullBody3Obstacles(benchmark::State& st) {
     std::vector<Obstacle> obstacles;
   };
   std::vector<Scenario> sc;
-  rng.seed(7);  // the same scenes for every cover and cut-off (rows are compared with each other)
-  DistanceOptions exact = o;
+  // The same scenes for every cover and cut-off (rows are compared with each other): a fixed seed, and scenes kept
+  // or rejected by the clearance of one reference cover (the default), not the row's own.
+  rng.seed(7);
+  DistanceOptions exact;
   exact.broad_phase_cutoff = 1e9;
   DistanceEvaluator check(model(), exact);
   DistanceResult tmp;
@@ -324,8 +326,9 @@ int main(int argc, char** argv) {
   for (int c : {def_cut, trk_cut})
     if (std::find(cuts.begin(), cuts.end(), c) == cuts.end()) cuts.push_back(c);
   std::sort(cuts.rbegin(), cuts.rend());
+  const bool default_in_table = std::find(kCovers.begin(), kCovers.end(), std::make_pair(K, M)) != kCovers.end();
   for (int cut : cuts) {
-    if (cut != 100)
+    if (cut != 100 || !default_in_table)  // the table registers its covers' 100 mm random rows
       benchmark::RegisterBenchmark("FullBody3Obstacles", BM_FullBody3Obstacles)->Args({K, M, cut, 0})->Unit(benchmark::kMicrosecond);
     benchmark::RegisterBenchmark("FullBody3Obstacles", BM_FullBody3Obstacles)->Args({K, M, cut, 1})->Unit(benchmark::kMicrosecond);
   }

@@ -84,6 +84,12 @@ inline double fastAtan2(double y, double x) {
 }
 }  // namespace
 
+namespace {
+/// [m] absolute slack of the bounding volumes, over the relative 1e-12: the vertices' rounding is relative to the
+/// robot's coordinates (metres from the world origin), not to a piece's small size.
+constexpr double kBoundSlack = 1e-12;
+}  // namespace
+
 double pieceSphereRadius(const BodyPiece& p) {
   // A vertex of polygon a is c_a + R e with e a unit vector in the polygon's plane, so with w = c_a - centre,
   // |c_a + R e - centre|^2 = |w|^2 + R^2 + 2 R e.w <= |w|^2 + R^2 + 2 R |P_a w| (P_a: projection onto the plane).
@@ -96,15 +102,21 @@ double pieceSphereRadius(const BodyPiece& p) {
     const double x = w.dot(cs.e1), y = w.dot(cs.e2);
     r2 = std::max(r2, w.squaredNorm() + p.R * p.R + 2.0 * p.R * std::sqrt(x * x + y * y));
   }
-  // Relative slack for the rounding of the vertices and of this sum (a few ulps of the radius).
-  return std::sqrt(r2) * (1.0 + 1e-12);
+  return std::sqrt(r2) * (1.0 + 1e-12) + kBoundSlack;
+}
+
+double pieceHalfLength(const BodyPiece& p) {
+  double tilt = 0.0;  // max_a |n_a x axis|
+  for (const CrossSection& cs : p.cs) tilt = std::max(tilt, cs.e1.cross(cs.e2).cross(p.axis).norm());
+  return (0.5 * (p.cs[1].c - p.cs[0].c).norm() + p.R * tilt) * (1.0 + 1e-12) + kBoundSlack;
 }
 
 double pieceCylinderDistance(const BodyPiece& p, const Eigen::Vector3d& x) {
   const Eigen::Vector3d w = x - p.sphere_c;
   const double a = w.dot(p.axis);
-  const double radial = std::sqrt(std::max(0.0, w.squaredNorm() - a * a));
-  const double da = std::max(0.0, std::abs(a) - p.half_length), dr = std::max(0.0, radial - p.R * (1.0 + 1e-12));
+  const double radial = (w - a * p.axis).norm();
+  const double da = std::max(0.0, std::abs(a) - p.half_length);
+  const double dr = std::max(0.0, radial - (p.R * (1.0 + 1e-12) + kBoundSlack));
   return std::sqrt(da * da + dr * dr);
 }
 
@@ -193,9 +205,11 @@ void BodyCover::update(const RobotModel& model, const KinematicsData& data) {
     // Every sub-arc of the segment is congruent, so the bounding sphere's radius and the bounding cylinder's half
     // length (pieceSphereRadius(), pieceCylinderDistance()) are the same for all its pieces: in the piece's start
     // frame the chord is step.p, so |P_a w_a| = |(p_x, p_y)| / 2 at both ends and |n_a x axis| = |(p_x, p_y)| / |p|.
+    // The last piece ends at the exact segment end, not at the recurrence's frame: its bounds are computed from the
+    // piece itself (the recurrence's rounding tilts it by up to ~1e-8 relative at k = 256).
     const double chord = step.p.norm(), pxy = std::sqrt(step.p.x() * step.p.x() + step.p.y() * step.p.y()), h = 0.5 * chord;
-    const double sphere_r = std::sqrt(h * h + R * R + R * pxy) * (1.0 + 1e-12);
-    const double half_length = (h + (chord > 0.0 ? R * pxy / chord : 0.0)) * (1.0 + 1e-12);
+    const double sphere_r = std::sqrt(h * h + R * R + R * pxy) * (1.0 + 1e-12) + kBoundSlack;
+    const double half_length = (h + (chord > 0.0 ? R * pxy / chord : 0.0)) * (1.0 + 1e-12) + kBoundSlack;
     cur = s == 0 ? data.base : data.seg[s - 1].end;
     for (int i = 0; i < k_; ++i) {
       BodyPiece& p = pieces_[s * k_ + i];
@@ -216,9 +230,17 @@ void BodyCover::update(const RobotModel& model, const KinematicsData& data) {
       p.cs[1].e1 = cur.R.col(0);
       p.cs[1].e2 = cur.R.col(1);
       p.sphere_c = 0.5 * (p.cs[0].c + p.cs[1].c);
-      p.sphere_r = sphere_r;
-      p.half_length = half_length;
-      p.axis = chord > 0.0 ? Eigen::Vector3d((p.cs[1].c - p.cs[0].c) * (1.0 / chord)) : Eigen::Vector3d(cur.R.col(2));
+      if (i + 1 == k_) {
+        const Eigen::Vector3d c = p.cs[1].c - p.cs[0].c;
+        const double len = c.norm();
+        p.axis = len > 0.0 ? Eigen::Vector3d(c / len) : Eigen::Vector3d(cur.R.col(2));
+        p.sphere_r = pieceSphereRadius(p);
+        p.half_length = pieceHalfLength(p);
+      } else {
+        p.sphere_r = sphere_r;
+        p.half_length = half_length;
+        p.axis = chord > 0.0 ? Eigen::Vector3d((p.cs[1].c - p.cs[0].c) * (1.0 / chord)) : Eigen::Vector3d(cur.R.col(2));
+      }
     }
   }
 }

@@ -424,7 +424,8 @@ void DistanceEvaluator::narrow(const RobotModel& model, KinematicsData& data, in
 namespace {
 /// Distance [m] from point x (world) to a box, cylinder or capsule part `cp` placed at `F` (world), in closed form in
 /// the part frame; 0 inside. Other types: 0 (no information; spheres and polytopes keep their bounding spheres).
-/// Box and capsule: if `toward` is non-null, the vector from x to the part's closest point (world; zero inside).
+/// Box and capsule: if `toward` is non-null, a first GJK direction from x toward the part (world): to the box's
+/// closest point (zero inside the box), to the capsule axis's closest point.
 double pointPartDistance(const ConvexPart& cp, const Frame& F, const Eigen::Vector3d& x,
                          Eigen::Vector3d* toward = nullptr) {
   const Eigen::Vector3d q = F.R.transpose() * (x - F.p);

@@ -4,6 +4,7 @@
 // d/dt), the broad phase's lower bound, degenerate inputs, option checks, and no allocation in the hot path.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cstdlib>
 #include <new>
@@ -90,6 +91,10 @@ TEST(BodyCover, GrownRadiusClosedFormAndDerivative) {
 TEST(BodyCover, PiecesContainTheExactTube) {
   const RobotModel m = test::prototype();
   KinematicsData d(m);
+  // GJK to 1e-14 m: a tube point on a piece's face (the polygons are tangent to the disks at theta = 0) must not
+  // read as outside by GJK's default 1e-9 m tolerance (seen under --gtest_repeat: 9e-10 m).
+  gjk::Options tight;
+  tight.tolerance = 1e-14;
   for (int k : {2, 4, 8}) {
     for (int sides : {6, 16}) {
       DistanceOptions o;
@@ -120,7 +125,7 @@ TEST(BodyCover, PiecesContainTheExactTube) {
                 const int piece = seg * k + local + dp;
                 if (piece < 0 || piece >= ev.numPieces()) continue;
                 const auto r = gjk::distance(ev.cover().shape(piece), gjk::PointShape{x}, Eigen::Vector3d::UnitX(),
-                                             gjk::Options());
+                                             tight);
                 best = std::min(best, r.status == gjk::Status::Overlapping ? 0.0 : r.upper);
               }
               ++checked;
@@ -136,45 +141,107 @@ TEST(BodyCover, PiecesContainTheExactTube) {
 }
 
 TEST(BodyCover, BoundingSphereAndCylinderHoldEveryVertexAndAreTight) {
-  // The broad phase's two bounding volumes of a piece, set per segment in update() from the sub-arc transform: the
-  // sphere (pieceSphereRadius()) and the cylinder about the chord (pieceCylinderDistance()). Every vertex of every
-  // piece must be inside both (then their hull is: both are convex), the segment-constant radius must equal the
-  // per-piece formula, and at the straight pose both are exact (a vertex on the sphere, vertices on the end caps).
-  const RobotModel m = test::prototype();
-  KinematicsData d(m);
-  for (int k : {2, 12}) {
-    BodyCover cover(m, k, 24);
-    std::vector<Eigen::VectorXd> qs = configurations(m, 6);
-    qs.push_back(Eigen::VectorXd::Zero(m.numJoints()));
-    for (size_t qi = 0; qi < qs.size(); ++qi) {
-      forwardKinematics(m, d, qs[qi], true);
-      cover.update(m, d);
-      for (int i = 0; i < cover.numPieces(); ++i) {
-        const BodyPiece& p = cover.piece(i);
-        const PieceShape ps = cover.shape(i);
-        EXPECT_NEAR(p.sphere_r, pieceSphereRadius(p), 1e-12) << "piece " << i;
-        EXPECT_LT(p.sphere_r, 0.5 * (p.cs[1].c - p.cs[0].c).norm() + p.R + 1e-12);  // never looser than h + R
-        double far = 0.0, axial = 0.0;
-        for (int id = 0; id < 2 * ps.m; ++id) {
-          const Eigen::Vector3d v = ps.vertex(id);
-          far = std::max(far, (v - p.sphere_c).norm());
-          axial = std::max(axial, std::abs((v - p.sphere_c).dot(p.axis)));
-          EXPECT_EQ(pieceCylinderDistance(p, v), 0.0) << "k " << k << " configuration " << qi << " piece " << i
-                                                      << " vertex " << id << " outside the bounding cylinder";
+  // The broad phase's two bounding volumes of a piece, set per segment in update() from the sub-arc transform (the
+  // last piece from its own frames): the sphere (pieceSphereRadius()) and the cylinder about the chord
+  // (pieceCylinderDistance()). Every vertex of every piece must be inside both (then their hull is: both are
+  // convex), the per-segment values must equal the per-piece formulas, and both must be within cos(pi/m) of tight
+  // (a polygon's vertices reach that fraction of its circumscribed circle's extent in any in-plane direction), so a
+  // bound made too loose fails as well as one made too tight. Covers from coarse to k = 256 (the recurrence's
+  // rounding), with the prototype's base and a rotated one far from the origin.
+  const RobotModel proto = test::prototype();
+  std::vector<SegmentParams> segs;
+  for (int s = 0; s < proto.numSegments(); ++s) segs.push_back(proto.segment(s));
+  const RobotModel moved(segs, Frame{randomRotation(), Eigen::Vector3d(3.7, -2.2, 1.1)});
+  const DistanceOptions def;
+  for (const RobotModel* m : {&proto, &moved}) {
+    KinematicsData d(*m);
+    for (const auto& km : std::vector<std::pair<int, int>>{{2, 24}, {def.pieces_per_segment, def.polygon_sides},
+                                                           {12, 24}, {33, 5}, {256, 4}}) {
+      const int k = km.first, sides = km.second;
+      BodyCover cover(*m, k, sides);
+      std::vector<Eigen::VectorXd> qs = configurations(*m, 3);
+      qs.push_back(Eigen::VectorXd::Zero(m->numJoints()));
+      for (size_t qi = 0; qi < qs.size(); ++qi) {
+        forwardKinematics(*m, d, qs[qi], true);
+        cover.update(*m, d);
+        const std::string where = "k " + std::to_string(k) + " m " + std::to_string(sides) + " configuration " +
+                                  std::to_string(qi) + (m == &moved ? " (moved base)" : "");
+        for (int i = 0; i < cover.numPieces(); ++i) {
+          const BodyPiece& p = cover.piece(i);
+          const PieceShape ps = cover.shape(i);
+          EXPECT_NEAR(p.sphere_r, pieceSphereRadius(p), 1e-11) << where << " piece " << i;
+          EXPECT_NEAR(p.half_length, pieceHalfLength(p), 1e-11) << where << " piece " << i;
+          const double h = 0.5 * (p.cs[1].c - p.cs[0].c).norm();
+          EXPECT_LT(p.sphere_r, h + p.R + 1e-11);  // never looser than the old h + R'
+          double far = 0.0, axial = 0.0;
+          for (int id = 0; id < 2 * ps.m; ++id) {
+            const Eigen::Vector3d v = ps.vertex(id);
+            far = std::max(far, (v - p.sphere_c).norm());
+            axial = std::max(axial, std::abs((v - p.sphere_c).dot(p.axis)));
+            ASSERT_EQ(pieceCylinderDistance(p, v), 0.0) << where << " piece " << i << " vertex " << id
+                                                        << " outside the bounding cylinder";
+          }
+          ASSERT_LE(far, p.sphere_r) << where << " piece " << i << " vertex outside the bounding sphere";
+          ASSERT_LE(axial, p.half_length) << where << " piece " << i;
+          // Tightness: the best vertex along the in-plane direction of w (sphere) or of the axis (cylinder) reaches
+          // at least cos(pi / m) of the circle's value.
+          const double c = std::cos(M_PI / sides);
+          double far_lo = 0.0, tilt = 0.0;
+          for (const CrossSection& cs : p.cs) {
+            const Eigen::Vector3d w = cs.c - p.sphere_c;
+            const double pw = std::hypot(w.dot(cs.e1), w.dot(cs.e2));
+            far_lo = std::max(far_lo, std::sqrt(w.squaredNorm() + p.R * p.R + 2.0 * c * p.R * pw));
+            tilt = std::max(tilt, cs.e1.cross(cs.e2).cross(p.axis).norm());
+          }
+          EXPECT_GE(far, far_lo - 1e-11) << where << " piece " << i;
+          EXPECT_GE(axial, h + c * p.R * tilt - 1e-11) << where << " piece " << i;
+          EXPECT_LE(p.half_length, h + p.R * tilt + 1e-11) << where << " piece " << i;
+          if (qi + 1 == qs.size()) {  // straight: sqrt(h^2 + R^2) and h exactly
+            EXPECT_NEAR(far, p.sphere_r, 1e-11);
+            EXPECT_NEAR(axial, p.half_length, 1e-11);
+          }
+          // Points outside the cylinder along its axis and across it are at their closed-form distance.
+          const Eigen::Vector3d across = (p.cs[0].e1 - p.cs[0].e1.dot(p.axis) * p.axis).normalized();
+          EXPECT_NEAR(pieceCylinderDistance(p, p.sphere_c + (p.half_length + 0.01) * p.axis), 0.01, 1e-9);
+          EXPECT_NEAR(pieceCylinderDistance(p, p.sphere_c + (p.R + 0.02) * across), 0.02, 1e-9);
         }
-        EXPECT_LE(far, p.sphere_r) << "k " << k << " configuration " << qi << " piece " << i;
-        EXPECT_LE(axial, p.half_length);
-        if (qi + 1 == qs.size()) {  // straight: sqrt(h^2 + R^2) and h exactly
-          EXPECT_NEAR(far, p.sphere_r, 1e-12);
-          EXPECT_NEAR(axial, p.half_length, 1e-12);
-        }
-        // Points just outside the cylinder along its axis and across it are at their closed-form distance.
-        const Eigen::Vector3d across = p.cs[0].e1 - p.cs[0].e1.dot(p.axis) * p.axis;
-        EXPECT_NEAR(pieceCylinderDistance(p, p.sphere_c + (p.half_length + 0.01) * p.axis), 0.01, 1e-12);
-        EXPECT_NEAR(pieceCylinderDistance(p, p.sphere_c + (p.R + 0.02) * across.normalized()), 0.02, 1e-9);
       }
     }
   }
+}
+
+TEST(Distance, CrossSectionDerivativeCacheIsOrderIndependent) {
+  // The cross-section derivatives are extended lazily per segment, as far as a query needs: gradients queried in a
+  // random piece order on one evaluator must equal (to the bit) those of a fresh evaluator per query (both cold:
+  // a warm start changes the witness within GJK's tolerance, hence the gradient's last bits).
+  const RobotModel m = test::prototype();
+  KinematicsData d(m);
+  DistanceOptions cold;
+  cold.warm_start = false;
+  DistanceEvaluator ev(m, cold);
+  PairDistance a, b;
+  int compared = 0;
+  for (int trial = 0; trial < 20; ++trial) {
+    forwardKinematics(m, d, test::randomConfiguration(m, rng), true);
+    ev.setConfiguration(m, d);
+    std::vector<int> order(ev.numPieces());
+    for (int i = 0; i < ev.numPieces(); ++i) order[i] = i;
+    std::shuffle(order.begin(), order.end(), rng);
+    for (int piece : order) {
+      Eigen::Vector3d c;
+      double rad;
+      ev.pieceBoundingSphere(piece, c, rad);
+      const std::vector<Obstacle> obs = {sphereAt(c + (rad + 0.02) * randomVec(1.0).normalized(), 0.01)};
+      ev.pairDistance(m, d, piece, obs, 0, 0, 0.0, true, Chart::UV, a);
+      DistanceEvaluator fresh(m, ev.options());
+      fresh.setConfiguration(m, d);
+      fresh.pairDistance(m, d, piece, obs, 0, 0, 0.0, true, Chart::UV, b);
+      ASSERT_EQ(a.gradient.size(), b.gradient.size());
+      for (int j = 0; j < a.gradient.size(); ++j) ASSERT_EQ(a.gradient[j], b.gradient[j]) << "piece " << piece;
+      ++compared;
+    }
+  }
+  EXPECT_EQ(compared, 20 * ev.numPieces());
 }
 
 TEST(BodyCover, OverApproximationIsBelowOneMillimetreAtTheDefaults) {
@@ -615,4 +682,34 @@ TEST(BodyCover, HillClimbingSupportMatchesBruteForce) {
     }
   }
   EXPECT_EQ(checked, 3000);
+  // Directions along or next to a polygon's normal (every vertex nearly ties), tiny and huge ones, zero and
+  // non-finite ones: a maximal vertex (finite directions) and always an id in range.
+  forwardKinematics(m, d, test::randomConfiguration(m, rng), true);
+  cover.update(m, d);
+  const double inf = std::numeric_limits<double>::infinity(), nan = std::numeric_limits<double>::quiet_NaN();
+  for (int i = 0; i < cover.numPieces(); ++i) {
+    const PieceShape ps = cover.shape(i);
+    const Eigen::Vector3d n = ps.piece->cs[0].e1.cross(ps.piece->cs[0].e2);
+    for (const Eigen::Vector3d dir : std::vector<Eigen::Vector3d>
+         {Eigen::Vector3d(n), Eigen::Vector3d(-n), Eigen::Vector3d(n + 1e-9 * randomVec(1.0)),
+          Eigen::Vector3d(n + 1e-15 * randomVec(1.0)), Eigen::Vector3d(1e-300 * randomVec(1.0)),
+          Eigen::Vector3d(1e200 * randomVec(1.0)), Eigen::Vector3d(0.0, 0.0, 0.0), Eigen::Vector3d(nan, 1.0, 0.0),
+          Eigen::Vector3d(inf, -inf, 0.0), Eigen::Vector3d(0.0, 0.0, nan)}) {
+      Eigen::Vector3d out;
+      const int id = ps.support(dir, out);
+      ASSERT_GE(id, 0);
+      ASSERT_LT(id, 2 * ps.m);
+      ASSERT_GE(ps.hint[0], 0);
+      ASSERT_LT(ps.hint[0], ps.m);
+      if (!dir.allFinite()) continue;
+      double best = -HUGE_VAL, size = 0.0;
+      for (int j = 0; j < 2 * ps.m; ++j) {
+        best = std::max(best, dir.dot(ps.vertex(j)));
+        size = std::max(size, ps.vertex(j).norm());
+      }
+      // Rounding: relative to |d| |x| (the dot products cancel), not to the value.
+      EXPECT_GE(dir.dot(out), best - 1e-14 * dir.norm() * size - 1e-300)  // (and subnormal products)
+          << "piece " << i << " direction " << dir.transpose() << ": short by " << best - dir.dot(out);
+    }
+  }
 }

@@ -79,16 +79,22 @@ struct BodyPiece {
 
 /// \brief Radius [m] of a sphere about the midpoint of the piece's chord that contains the piece: with h the half
 /// chord and w_a = c_a - midpoint, max over the two polygons a of sqrt(h^2 + R'^2 + 2 R' |w_a projected onto polygon
-/// a's plane|), which bounds every vertex (hence their hull). About sqrt(h^2 + R'^2) (the chord is all but normal to
-/// the end disks), 5 mm less than h + R' for the prototype's pieces, so the broad phase culls more pairs.
+/// a's plane|), which bounds every vertex (hence their hull), plus a rounding slack (1e-12 relative + 1e-12 m).
+/// About sqrt(h^2 + R'^2) (the chord is all but normal to the end disks): 33.0-34.3 mm for the prototype's pieces at
+/// the default cover over theta in [0, 2], against 39.7-40.2 mm for h + R', so the broad phase culls more pairs.
+/// BodyCover::update() sets it once per segment (congruent sub-arcs) and from this function for the last piece.
 double pieceSphereRadius(const BodyPiece& p);
+
+/// \brief Half length [m] of the piece's bounding cylinder (pieceCylinderDistance()): h + R' max_a |n_a x axis| plus
+/// the same rounding slack, from the piece's own frames (`axis` must be set).
+double pieceHalfLength(const BodyPiece& p);
 
 /// \brief A lower bound of the distance [m] from point x to the piece (0 inside): the distance from x to the solid
 /// cylinder about the chord (centre sphere_c, unit axis `axis`) of radius R' and half length `half_length` =
 /// h + R' max_a |n_a x axis| (h the half chord, n_a polygon a's normal). The cylinder holds the piece: a vertex
 /// c_a + R' e of polygon a (e a unit vector normal to n_a, c_a = sphere_c -/+ h axis) is at most R' from the chord's
 /// line and its axial offset from c_a is R' |e . axis| <= R' |n_a x axis|. Much tighter than the sphere along the
-/// axis (half length about 8 mm against a 34 mm sphere radius for the prototype's pieces).
+/// axis (half length 7.5-10.8 mm against a 33-34 mm sphere radius for the prototype's pieces at the default cover).
 double pieceCylinderDistance(const BodyPiece& p, const Eigen::Vector3d& x);
 
 /// \brief Grown disk radius r' [m] of a segment of length L [m], disk radius r [m], bent by theta [rad], cut into k

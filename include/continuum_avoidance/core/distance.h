@@ -44,7 +44,8 @@ struct DistanceOptions {
   /// directions of GJK's last final simplex and rebuilds the next query's first simplex from fresh support points
   /// along them (consecutive queries of a tracker are close, so GJK then converges in about one iteration). A
   /// speed hint only: results are the same as cold starts up to GJK's tolerance. Off: every query starts cold (from
-  /// the centres, or the capsule bound's normal), independent of history (benchmarks against other libraries).
+  /// the centres, or allPairs()' closed-form direction to the part, or for a cylinder its chord-to-axis direction),
+  /// independent of history (benchmarks against other libraries).
   bool warm_start = true;
 };
 
